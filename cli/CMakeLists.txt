@@ -1,0 +1,37 @@
+# SPDX-License-Identifier: MIT
+# The command-line framework (parsing, JSON document, exit codes, progress) is a static library so
+# that tests can exercise it; the curio binary adds one command file per library compiled in.
+add_library(curio_cli_framework STATIC src/app.cc src/exit_codes.cc src/progress_bar.cc)
+add_library(curio::cli_framework ALIAS curio_cli_framework)
+target_include_directories(curio_cli_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(curio_cli_framework PUBLIC curio::core CLI11::CLI11 PRIVATE curio::warnings)
+
+add_executable(curio main.cc commands/info.cc)
+target_link_libraries(curio PRIVATE curio::cli_framework curio::warnings)
+
+# Commands: cli/commands/<lib>.cc defines curio::cli::Register_<lib>(CLI::App&, CommandRegistry&)
+# and is compiled in when library <lib> exists. The list is generated, so adding a library's
+# commands never edits main.cc.
+set(_curio_commands "CURIO_COMMAND(info)\n")
+set(_curio_libs "\"core\"")
+foreach(lib IN LISTS CURIO_LIBRARIES)
+  if(lib STREQUAL "core")
+    continue()
+  endif()
+  if(TARGET curio_${lib})
+    string(APPEND _curio_libs ", \"${lib}\"")
+    if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/commands/${lib}.cc")
+      target_sources(curio PRIVATE commands/${lib}.cc)
+      target_link_libraries(curio PRIVATE curio::${lib})
+      string(APPEND _curio_commands "CURIO_COMMAND(${lib})\n")
+    endif()
+  endif()
+endforeach()
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/generated/curio_commands.inc"
+     CONTENT "${_curio_commands}")
+file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/generated/curio_libraries.inc"
+     CONTENT "${_curio_libs}\n")
+target_include_directories(curio PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated")
+target_compile_definitions(curio PRIVATE
+  CURIO_FIXTURES_DIR="${CURIO_FIXTURES_DIR}")
+set_target_properties(curio PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: MIT
+# tests/<lib>/ mirrors each library; a folder is added when its library is built.
+add_subdirectory(core)
+add_subdirectory(cli)
+foreach(lib IN LISTS CURIO_LIBRARIES)
+  if(NOT lib STREQUAL "core" AND TARGET curio_${lib}
+     AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt")
+    add_subdirectory(${lib})
+  endif()
+endforeach()
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt")
+  add_subdirectory(integration)
+endif()

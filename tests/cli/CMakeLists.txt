@@ -1,0 +1,12 @@
+# SPDX-License-Identifier: MIT
+curio_add_test(NAME cli_app_test SOURCES app_test.cc LIBS curio::cli_framework)
+# End-to-end checks of the real binary: exit codes, --version, --json.
+add_test(NAME cli.version COMMAND curio --version)
+set_tests_properties(cli.version PROPERTIES LABELS integration
+  PASS_REGULAR_EXPRESSION "curio [0-9]+\\.[0-9]+\\.[0-9]+ \\(git [0-9a-f]+|unknown\\)")
+add_test(NAME cli.unknown_command_exits_64
+  COMMAND ${CMAKE_COMMAND} -DCURIO=$<TARGET_FILE:curio> -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+set_tests_properties(cli.unknown_command_exits_64 PROPERTIES LABELS integration)
+add_test(NAME cli.json_info_is_one_document
+  COMMAND ${CMAKE_COMMAND} -DCURIO=$<TARGET_FILE:curio> -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_json.cmake)
+set_tests_properties(cli.json_info_is_one_document PROPERTIES LABELS integration)

@@ -1,0 +1,18 @@
+# SPDX-License-Identifier: MIT
+# `curio --json info` prints exactly one JSON document with the documented top-level members.
+foreach(args "--json;info" "info;--json")
+  execute_process(COMMAND ${CURIO} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "curio ${args}: exit ${rc}: ${err}")
+  endif()
+  foreach(key schema_version version git_hash command seed options inputs results status)
+    string(JSON value ERROR_VARIABLE jerr GET "${out}" ${key})
+    if(jerr)
+      message(FATAL_ERROR "curio ${args}: member ${key} missing or output not one JSON document: ${jerr}\n${out}")
+    endif()
+  endforeach()
+  string(JSON cmd GET "${out}" command)
+  if(NOT cmd STREQUAL "info")
+    message(FATAL_ERROR "command is '${cmd}'")
+  endif()
+endforeach()

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+#include "curio/core/json.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace curio::json {
+namespace {
+
+TEST(Json, ParseErrorHasLineAndColumn) {
+  auto r = Parse("{\n  \"a\": 1,\n  \"b\": tru\n}", "scene.json");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().code(), StatusCode::kInvalidData);
+  EXPECT_EQ(r.error().location().file, "scene.json");
+  EXPECT_EQ(r.error().location().line, 3);
+  EXPECT_GT(r.error().location().column, 0);
+  EXPECT_EQ(r.error().ToString().rfind("scene.json:3:", 0), 0u) << r.error();
+}
+
+TEST(Json, TypedAccessNamesFieldPath) {
+  Json j = Parse(R"({"objects": [{"colour": 3}]})").value();
+  Location where{"scene.json", 12, 0, "objects[0]"};
+  auto r = GetString(j["objects"][0], "colour", where);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_EQ(r.error().ToString(),
+            "scene.json:12: field \"objects[0].colour\": expected string, got number");
+  auto missing = GetNumber(j["objects"][0], "size", where);
+  EXPECT_EQ(missing.error().ToString(),
+            "scene.json:12: field \"objects[0].size\": missing required field");
+  EXPECT_EQ(*GetNumber(j["objects"][0], "colour", where), 3.0);
+  EXPECT_EQ(*GetInteger(j["objects"][0], "colour", where), 3);
+}
+
+TEST(Json, IntegerRejectsFraction) {
+  Json j = Parse(R"({"n": 2.5})").value();
+  EXPECT_EQ(GetInteger(j, "n", {}).error().message(), "expected integer, got fraction");
+}
+
+TEST(Json, ForEachLineReportsTheBadLine) {
+  std::string text = "{\"t\": 1}\n\n{\"t\": 2}\nnot json\n{\"t\": 4}\n";
+  std::vector<int> lines;
+  Status s = ForEachLine(text, "transcript.jsonl", [&](const Json&, int line) {
+    lines.push_back(line);
+    return Status::Ok();
+  });
+  EXPECT_EQ(lines, (std::vector<int>{1, 3}));
+  EXPECT_EQ(s.location().file, "transcript.jsonl");
+  EXPECT_EQ(s.location().line, 4);
+}
+
+TEST(Json, ForEachLineLimitsLineLength) {
+  std::string text = "{\"t\": \"" + std::string(100, 'x') + "\"}\n";
+  Status s = ForEachLine(text, "t.jsonl", [](const Json&, int) { return Status::Ok(); }, 50);
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(s.location().line, 1);
+}
+
+TEST(Json, CallbackErrorStopsIteration) {
+  int calls = 0;
+  Status s = ForEachLine("{}\n{}\n{}\n", "f", [&](const Json&, int line) {
+    ++calls;
+    return line == 2 ? InvalidData("stop", {"f", line, 0, ""}) : Status::Ok();
+  });
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(s.message(), "stop");
+}
+
+TEST(Json, FieldJoin) {
+  EXPECT_EQ(Field("", "a"), "a");
+  EXPECT_EQ(Field("a", "b"), "a.b");
+  EXPECT_EQ(Field("a", "[3]"), "a[3]");
+}
+
+}  // namespace
+}  // namespace curio::json
