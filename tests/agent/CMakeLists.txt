@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: MIT
+curio_add_test(NAME agent_world_test SOURCES world_test.cc LIBS curio::agent LABELS unit)
