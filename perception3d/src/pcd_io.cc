@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: MIT
+// PCD input through PCL's reader (the only PCL I/O translation unit), PCD output written here.
+#include <fmt/format.h>
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+
+#include "curio/core/file.h"
+#include "curio/perception3d/io.h"
+#include "util.h"
+
+namespace curio::perception3d {
+using internal::At;
+namespace {
+
+const pcl::PCLPointField* FindField(const pcl::PCLPointCloud2& blob, const std::string& name) {
+  for (const auto& f : blob.fields)
+    if (f.name == name) return &f;
+  return nullptr;
+}
+
+std::string FieldList(const pcl::PCLPointCloud2& blob) {
+  std::string s;
+  for (const auto& f : blob.fields) {
+    if (!s.empty()) s += ' ';
+    s += f.name;
+  }
+  return s;
+}
+
+std::size_t FieldBytes(std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8:
+    case pcl::PCLPointField::UINT8: return 1;
+    case pcl::PCLPointField::INT16:
+    case pcl::PCLPointField::UINT16: return 2;
+    case pcl::PCLPointField::INT32:
+    case pcl::PCLPointField::UINT32:
+    case pcl::PCLPointField::FLOAT32: return 4;
+    case pcl::PCLPointField::FLOAT64: return 8;
+    default: return 0;
+  }
+}
+
+// Reads one scalar of any PCD datatype as double.
+double ReadScalar(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (datatype) {
+    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case pcl::PCLPointField::UINT8: return *p;
+    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    default: return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+Result<OrganizedCloud> Convert(const pcl::PCLPointCloud2& blob, const std::string& path) {
+  const pcl::PCLPointField* axes[3] = {FindField(blob, "x"), FindField(blob, "y"),
+                                       FindField(blob, "z")};
+  const char* names[3] = {"x", "y", "z"};
+  for (int k = 0; k < 3; ++k) {
+    if (axes[k] == nullptr)
+      return InvalidData(fmt::format("missing field \"{}\" (fields: {})", names[k], FieldList(blob)),
+                         {path, 0, 0, names[k]});
+    const std::uint8_t t = axes[k]->datatype;
+    if (t != pcl::PCLPointField::FLOAT32 && t != pcl::PCLPointField::FLOAT64)
+      return InvalidData(fmt::format("field \"{}\" must be a float (F 4 or F 8)", names[k]),
+                         {path, 0, 0, names[k]});
+  }
+  const pcl::PCLPointField* color = FindField(blob, "rgb");
+  if (color == nullptr) color = FindField(blob, "rgba");
+  if (color != nullptr && FieldBytes(color->datatype) != 4)
+    return InvalidData(fmt::format("field \"{}\" must be 4 bytes (packed colour)", color->name),
+                       {path, 0, 0, color->name});
+  const pcl::PCLPointField* label = FindField(blob, "label");
+  if (label != nullptr && (label->datatype == pcl::PCLPointField::FLOAT32 ||
+                           label->datatype == pcl::PCLPointField::FLOAT64 ||
+                           FieldBytes(label->datatype) == 0))
+    return InvalidData("field \"label\" must be an integer", {path, 0, 0, "label"});
+
+  const std::size_t width = blob.width;
+  const std::size_t height = blob.height;
+  const std::size_t n = width * height;
+  if (width > static_cast<std::size_t>(std::numeric_limits<int>::max()) ||
+      height > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    return InvalidData(fmt::format("implausible size {} x {}", width, height), At(path));
+  for (const auto& f : blob.fields) {
+    const std::size_t bytes = FieldBytes(f.datatype);
+    if (bytes != 0 && f.offset + bytes * std::max<std::uint32_t>(f.count, 1) > blob.point_step)
+      return InvalidData(fmt::format("field \"{}\" lies outside the point record", f.name),
+                         {path, 0, 0, f.name});
+  }
+  if (blob.point_step == 0 || blob.data.size() < n * blob.point_step)
+    return InvalidData(fmt::format("truncated data: {} bytes for {} points of {} bytes",
+                                   blob.data.size(), n, blob.point_step),
+                       At(path));
+  OrganizedCloud cloud(static_cast<int>(width), static_cast<int>(height), color != nullptr);
+  if (label != nullptr) cloud.labels.assign(n, 0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* rec = blob.data.data() + i * blob.point_step;
+    Eigen::Vector3f p;
+    for (int k = 0; k < 3; ++k)
+      p[k] = static_cast<float>(ReadScalar(rec + axes[k]->offset, axes[k]->datatype));
+    cloud.points[i] = p.allFinite() ? p : Eigen::Vector3f::Constant(nan);
+    if (color != nullptr) {
+      std::uint32_t packed = 0;
+      std::memcpy(&packed, rec + color->offset, 4);  // float-packed or uint: same bytes.
+      cloud.colors[i] = Rgb8{static_cast<std::uint8_t>((packed >> 16) & 0xFFU),
+                             static_cast<std::uint8_t>((packed >> 8) & 0xFFU),
+                             static_cast<std::uint8_t>(packed & 0xFFU)};
+    }
+    if (label != nullptr) {
+      const double v = ReadScalar(rec + label->offset, label->datatype);
+      cloud.labels[i] = v >= 0 && v <= 4294967295.0 ? static_cast<std::uint32_t>(v) : 0U;
+    }
+  }
+  return cloud;
+}
+
+}  // namespace
+
+Result<OrganizedCloud> ReadPcd(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return NotFound("no such file", At(path));
+  if (std::filesystem::is_directory(path, ec)) return InvalidData("is a directory", At(path));
+  if (std::filesystem::file_size(path, ec) == 0) return InvalidData("empty file (0 bytes)", At(path));
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  int rc = 0;
+  try {
+    pcl::PCDReader reader;
+    int data_type = 0;
+    unsigned int data_idx = 0;
+    rc = reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx);
+    if (rc < 0) return InvalidData("not a valid PCD file (header could not be parsed)", At(path));
+    if (blob.fields.empty())
+      return InvalidData("not a valid PCD file (no FIELDS in the header)", At(path));
+    if (blob.width == 0 || blob.height == 0)
+      return InvalidData(fmt::format("cloud is empty (WIDTH {} HEIGHT {})", blob.width,
+                                     blob.height),
+                         At(path));
+    rc = reader.read(path, blob, origin, orientation, version);
+  } catch (const std::exception& e) {
+    return InvalidData(fmt::format("corrupt PCD file: {}", e.what()), At(path));
+  }
+  if (rc < 0)
+    return InvalidData(
+        fmt::format("corrupt or truncated PCD data (PCL reader error {})", rc), At(path));
+  return Convert(blob, path);
+}
+
+Status WritePcd(const std::string& path, const OrganizedCloud& cloud) {
+  CURIO_RETURN_IF_ERROR(cloud.CheckConsistent(path));
+  const bool lab = cloud.has_labels();
+  std::string out = fmt::format(
+      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb{}\n"
+      "SIZE 4 4 4 4{}\nTYPE F F F U{}\nCOUNT 1 1 1 1{}\nWIDTH {}\nHEIGHT {}\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA binary\n",
+      lab ? " label" : "", lab ? " 4" : "", lab ? " U" : "", lab ? " 1" : "", cloud.width,
+      cloud.height, cloud.size());
+  const std::size_t step = lab ? 20 : 16;
+  const std::size_t header = out.size();
+  out.resize(header + step * cloud.size());
+  char* dst = out.data() + header;
+  for (std::size_t i = 0; i < cloud.size(); ++i, dst += step) {
+    std::memcpy(dst, cloud.points[i].data(), 12);
+    std::uint32_t packed = 0;
+    if (cloud.has_color()) {
+      const Rgb8 c = cloud.colors[i];
+      packed = (std::uint32_t{c.r} << 16) | (std::uint32_t{c.g} << 8) | std::uint32_t{c.b};
+    }
+    std::memcpy(dst + 12, &packed, 4);
+    if (lab) std::memcpy(dst + 16, &cloud.labels[i], 4);
+  }
+  return WriteFileAtomically(path, out);
+}
+
+}  // namespace curio::perception3d
