@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "curio/cli/app.h"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <exception>
 #include <iostream>
 #include <ostream>
 #include <streambuf>
-
-#include <fmt/format.h>
 
 #include "curio/cli/exit_codes.h"
 #include "curio/cli/progress_bar.h"
@@ -86,9 +85,14 @@ Status GlobalOptions::Validate() const {
   return Status::Ok();
 }
 
-Context::Context(GlobalOptions global, std::ostream& out, std::ostream& err,
+Context::Context(GlobalOptions global,
+                 std::ostream& out,
+                 std::ostream& err,
                  const std::atomic<bool>* interrupted)
-    : global_(global), out_(out), err_(err), null_(std::make_unique<NullStream>()),
+    : global_(global),
+      out_(out),
+      err_(err),
+      null_(std::make_unique<NullStream>()),
       interrupted_(interrupted) {}
 
 std::ostream& Context::out() { return global_.json ? *null_ : out_; }
@@ -120,7 +124,8 @@ ProgressFn Context::Progress(std::string label) {
   };
 }
 
-json::OrderedJson Context::Document(const std::string& command, const Status& status,
+json::OrderedJson Context::Document(const std::string& command,
+                                    const Status& status,
                                     int exit_code) const {
   json::OrderedJson doc = json::OrderedJson::object();
   doc["schema_version"] = kSchemaVersion;
@@ -141,8 +146,10 @@ json::OrderedJson Context::Document(const std::string& command, const Status& st
   return doc;
 }
 
-CLI::App* CommandRegistry::Add(CLI::App& parent, const std::string& name,
-                               const std::string& description, Runner run) {
+CLI::App* CommandRegistry::Add(CLI::App& parent,
+                               const std::string& name,
+                               const std::string& description,
+                               Runner run) {
   CLI::App* sub = parent.add_subcommand(name, description);
   if (run) {
     runners_.emplace_back(sub, std::move(run));
@@ -152,14 +159,19 @@ CLI::App* CommandRegistry::Add(CLI::App& parent, const std::string& name,
   return sub;
 }
 
-CLI::Option* CommandRegistry::BindFlag(CLI::App* app, const std::string& flag, bool& field,
-                                       const std::string& help, const std::string& field_name) {
+CLI::Option* CommandRegistry::BindFlag(CLI::App* app,
+                                       const std::string& flag,
+                                       bool& field,
+                                       const std::string& help,
+                                       const std::string& field_name) {
   CLI::Option* opt = app->add_flag(flag, field, help);
   Record(app, opt, field_name, [&field]() { return json::OrderedJson(field); });
   return opt;
 }
 
-void CommandRegistry::Record(CLI::App* app, CLI::Option* opt, const std::string& field_name,
+void CommandRegistry::Record(CLI::App* app,
+                             CLI::Option* opt,
+                             const std::string& field_name,
                              std::function<json::OrderedJson()> value) {
   std::string name = field_name;
   if (name.empty()) {
@@ -188,12 +200,17 @@ void CommandRegistry::ReportOptions(const CLI::App* app, json::OrderedJson& opti
   }
 }
 
-int RunMain(int argc, const char* const* argv, const RegisterFn& register_commands,
-            std::ostream& out, std::ostream& err, const std::atomic<bool>* interrupted) {
+int RunMain(int argc,
+            const char* const* argv,
+            const RegisterFn& register_commands,
+            std::ostream& out,
+            std::ostream& err,
+            const std::atomic<bool>* interrupted) {
   GlobalOptions global;
-  CLI::App app{"curio: a robot learns what things are from a human tutor, and knows what it does "
-               "not know.",
-               "curio"};
+  CLI::App app{
+      "curio: a robot learns what things are from a human tutor, and knows what it does "
+      "not know.",
+      "curio"};
   app.set_version_flag("--version", fmt::format("curio {} (git {})", Version(), GitHash()));
   app.require_subcommand(1);
   app.fallthrough();  // global flags may follow the subcommand name.
@@ -249,8 +266,8 @@ int RunMain(int argc, const char* const* argv, const RegisterFn& register_comman
       }
     }
   } catch (const InternalError& e) {
-    status = Internal(fmt::format("internal error (a bug in curio, please report it): {}",
-                                  e.what()));
+    status =
+        Internal(fmt::format("internal error (a bug in curio, please report it): {}", e.what()));
   } catch (const std::bad_alloc&) {
     status = ResourceExhausted("out of memory");
   } catch (const std::exception& e) {
@@ -262,8 +279,8 @@ int RunMain(int argc, const char* const* argv, const RegisterFn& register_comman
     err << "curio " << command_name << ": " << status.ToString() << "\n";
     if (status.code() == StatusCode::kInvalidArgument) err << "\n" << chosen->help();
   } else if (code != kExitOk) {
-    err << "curio " << command_name << ": finished with " << ctx.warnings()
-        << " skipped record(s)" << (global.strict ? " (--strict)" : "") << "\n";
+    err << "curio " << command_name << ": finished with " << ctx.warnings() << " skipped record(s)"
+        << (global.strict ? " (--strict)" : "") << "\n";
   }
   if (global.json) {
     out << ctx.Document(command_name, status, code).dump(2) << "\n";

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "curio/cli/progress_bar.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <ostream>
-
-#include <fmt/format.h>
 
 namespace curio::cli {
 namespace {
@@ -22,8 +22,8 @@ ProgressBar::~ProgressBar() { Finish(); }
 void ProgressBar::Update(std::int64_t done, std::int64_t total, std::string_view stage) {
   const double now = NowSeconds();
   const int percent =
-      total > 0 ? static_cast<int>(std::clamp(100.0 * static_cast<double>(done) /
-                                                  static_cast<double>(total), 0.0, 100.0))
+      total > 0 ? static_cast<int>(std::clamp(
+                      100.0 * static_cast<double>(done) / static_cast<double>(total), 0.0, 100.0))
                 : -1;
   // On a terminal redraw at most every 100 ms; elsewhere (--progress into a log) print a line per
   // 10% so logs stay short.
@@ -39,10 +39,15 @@ void ProgressBar::Update(std::int64_t done, std::int64_t total, std::string_view
   if (total > 0) {
     constexpr int kWidth = 24;
     const int filled = percent * kWidth / 100;
-    line = fmt::format("{} {} [{}{}] {:3d}% {}/{} {:.1f} s", label_, stage,
+    line = fmt::format("{} {} [{}{}] {:3d}% {}/{} {:.1f} s",
+                       label_,
+                       stage,
                        std::string(static_cast<std::size_t>(filled), '#'),
-                       std::string(static_cast<std::size_t>(kWidth - filled), '-'), percent, done,
-                       total, now - start_s_);
+                       std::string(static_cast<std::size_t>(kWidth - filled), '-'),
+                       percent,
+                       done,
+                       total,
+                       now - start_s_);
   } else {
     line = fmt::format("{} {} {} {:.1f} s", label_, stage, done, now - start_s_);
   }

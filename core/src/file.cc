@@ -2,6 +2,7 @@
 #include "curio/core/file.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -11,8 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <system_error>
-
-#include <fmt/format.h>
 
 namespace curio {
 namespace {
@@ -27,7 +26,8 @@ std::string ParentDir(const std::string& path) {
 
 Status FsyncDir(const std::string& dir) {
   int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) return IoError(fmt::format("{}: cannot open folder to sync: {}", dir, ErrnoText(errno)));
+  if (dfd < 0)
+    return IoError(fmt::format("{}: cannot open folder to sync: {}", dir, ErrnoText(errno)));
   int rc = ::fsync(dfd);
   int err = errno;
   ::close(dfd);
@@ -127,8 +127,8 @@ Status AtomicFileWriter::Write(std::string_view bytes) {
       Status s = options_.before_chunk(written_);
       if (!s.ok()) {
         Abort();
-        return IoError(fmt::format("{}: write failed after {} bytes: {}", path_, written_,
-                                   s.message()));
+        return IoError(
+            fmt::format("{}: write failed after {} bytes: {}", path_, written_, s.message()));
       }
     }
     std::size_t n = std::min(bytes.size(), options_.chunk_bytes);
@@ -137,8 +137,8 @@ Status AtomicFileWriter::Write(std::string_view bytes) {
       if (errno == EINTR) continue;
       int err = errno;
       Abort();
-      return IoError(fmt::format("{}: write failed after {} bytes: {}", path_, written_,
-                                 ErrnoText(err)));
+      return IoError(
+          fmt::format("{}: write failed after {} bytes: {}", path_, written_, ErrnoText(err)));
     }
     written_ += static_cast<std::size_t>(got);
     bytes.remove_prefix(static_cast<std::size_t>(got));
@@ -163,8 +163,8 @@ Status AtomicFileWriter::Commit() {
   if (::rename(temp_path_.c_str(), path_.c_str()) != 0) {
     int err = errno;
     Abort();
-    return IoError(fmt::format("{}: cannot rename temporary file into place: {}", path_,
-                               ErrnoText(err)));
+    return IoError(
+        fmt::format("{}: cannot rename temporary file into place: {}", path_, ErrnoText(err)));
   }
   temp_path_.clear();
   if (options_.fsync) return FsyncDir(ParentDir(path_));
@@ -182,7 +182,8 @@ void AtomicFileWriter::Abort() {
   }
 }
 
-Status WriteFileAtomically(const std::string& path, std::string_view content,
+Status WriteFileAtomically(const std::string& path,
+                           std::string_view content,
                            const AtomicWriteOptions& options) {
   AtomicFileWriter writer;
   CURIO_RETURN_IF_ERROR(writer.Open(path, options));

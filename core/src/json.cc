@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "curio/core/json.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace curio::json {
 namespace {
@@ -59,7 +59,8 @@ Result<Json> Parse(std::string_view text, const std::string& file, int first_lin
     LineColumn(text, e.byte > 0 ? e.byte - 1 : 0, first_line, line, column);
     return InvalidData(fmt::format("invalid JSON: {}", Reason(e.what())), {file, line, column, {}});
   } catch (const Json::exception& e) {
-    return InvalidData(fmt::format("invalid JSON: {}", Reason(e.what())), {file, first_line, 0, {}});
+    return InvalidData(fmt::format("invalid JSON: {}", Reason(e.what())),
+                       {file, first_line, 0, {}});
   }
 }
 
@@ -68,7 +69,8 @@ Result<Json> ReadFile(const std::string& path, const ReadFileOptions& options) {
   return Parse(text, path);
 }
 
-Status ForEachLine(std::string_view text, const std::string& file,
+Status ForEachLine(std::string_view text,
+                   const std::string& file,
                    const std::function<Status(const Json&, int line)>& fn,
                    std::size_t max_line_bytes) {
   int line = 0;
@@ -128,9 +130,9 @@ Result<double> GetNumber(const Json& object, std::string_view key, const Locatio
 Result<std::int64_t> GetInteger(const Json& object, std::string_view key, const Location& where) {
   CURIO_ASSIGN_OR_RETURN(const Json* v, Member(object, key, where));
   if (!v->is_number_integer()) {
-    return InvalidData(fmt::format("expected integer, got {}", v->is_number() ? "fraction"
-                                                                               : TypeName(*v)),
-                       At(where, key));
+    return InvalidData(
+        fmt::format("expected integer, got {}", v->is_number() ? "fraction" : TypeName(*v)),
+        At(where, key));
   }
   return v->get<std::int64_t>();
 }

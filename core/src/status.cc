@@ -76,7 +76,9 @@ Status Unsupported(std::string m, Location w) {
 Status FailedPrecondition(std::string m, Location w) {
   return {StatusCode::kFailedPrecondition, std::move(m), std::move(w)};
 }
-Status IoError(std::string m, Location w) { return {StatusCode::kIoError, std::move(m), std::move(w)}; }
+Status IoError(std::string m, Location w) {
+  return {StatusCode::kIoError, std::move(m), std::move(w)};
+}
 Status Cancelled(std::string m, Location w) {
   return {StatusCode::kCancelled, std::move(m), std::move(w)};
 }

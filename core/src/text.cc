@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 #include "curio/core/text.h"
 
+#include <fmt/format.h>
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
-
-#include <fmt/format.h>
 
 namespace curio::text {
 

@@ -37,9 +37,11 @@ Outcome RunCurio(std::vector<std::string> args, DemoOptions* seen = nullptr) {
       ctx.results()["answer"] = 42;
       return Status::Ok();
     });
-    reg.Add(app, "bad-data", "fails on data",
-            [](Context&) { return InvalidData("broken", {"in.pcd", 3, 1, "rgb"}); });
-    reg.Add(app, "missing", "input missing", [](Context&) { return NotFound("x.pcd: no such file"); });
+    reg.Add(app, "bad-data", "fails on data", [](Context&) {
+      return InvalidData("broken", {"in.pcd", 3, 1, "rgb"});
+    });
+    reg.Add(
+        app, "missing", "input missing", [](Context&) { return NotFound("x.pcd: no such file"); });
     reg.Add(app, "cannot-write", "", [](Context&) { return IoError("out/: read-only"); });
     reg.Add(app, "bad-option", "", [](Context&) {
       return InvalidArgument("PlanePopoutOptions::max_planes = 0; must be >= 1");
@@ -49,7 +51,8 @@ Outcome RunCurio(std::vector<std::string> args, DemoOptions* seen = nullptr) {
       return Status::Ok();
     });
     reg.Add(app, "throws", "", [](Context&) -> Status { throw std::runtime_error("boom"); });
-    reg.Add(app, "interrupted", "", [](Context&) { return Cancelled("interrupted after 3 frames"); });
+    reg.Add(
+        app, "interrupted", "", [](Context&) { return Cancelled("interrupted after 3 frames"); });
     reg.Add(app, "skips", "", [](Context& ctx) {
       ctx.Warn(InvalidData("corrupt frame skipped", {"rec/frame_0003.png", 0, 0, ""}));
       return Status::Ok();
@@ -62,9 +65,12 @@ Outcome RunCurio(std::vector<std::string> args, DemoOptions* seen = nullptr) {
     reg.Bind(leaf, "--max-planes", options->max_planes, "planes");
     reg.Bind(leaf, "--threshold-m", options->threshold_m, "metres");
     reg.BindFlag(leaf, "--fast", options->fast, "go fast");
-    reg.BindEnum(leaf, "--method", options->mode,
+    reg.BindEnum(leaf,
+                 "--method",
+                 options->mode,
                  {{"exact", DemoOptions::Mode::kExact}, {"mcsat", DemoOptions::Mode::kMcSat}},
-                 "inference method", "mode");
+                 "inference method",
+                 "mode");
   };
   int code = RunMain(static_cast<int>(argv.size()), argv.data(), register_all, out, err);
   return {code, out.str(), err.str()};
@@ -99,9 +105,12 @@ TEST(RunMain, EachOutcomeGivesItsExitCode) {
 }
 
 TEST(RunMain, UsageErrorsExit64WithUsageOnStderr) {
-  for (auto args : std::vector<std::vector<std::string>>{
-           {"no-such-command"}, {}, {"group"}, {"group", "leaf", "--max-planes", "many"},
-           {"ok", "--unknown-flag"}, {"--threads", "0", "ok"}}) {
+  for (auto args : std::vector<std::vector<std::string>>{{"no-such-command"},
+                                                         {},
+                                                         {"group"},
+                                                         {"group", "leaf", "--max-planes", "many"},
+                                                         {"ok", "--unknown-flag"},
+                                                         {"--threads", "0", "ok"}}) {
     Outcome o = RunCurio(args);
     EXPECT_EQ(o.code, 64) << ::testing::PrintToString(args);
     EXPECT_EQ(o.out, "") << ::testing::PrintToString(args);
@@ -156,9 +165,17 @@ TEST(RunMain, JsonOnErrorStillOneDocumentWithLocatedStatus) {
 
 TEST(RunMain, BoundFlagsReachOptionsAndJson) {
   DemoOptions seen;
-  Outcome o = RunCurio({"--json", "--seed", "17", "group", "leaf", "--max-planes", "3", "--fast",
-                   "--method", "mcsat"},
-                  &seen);
+  Outcome o = RunCurio({"--json",
+                        "--seed",
+                        "17",
+                        "group",
+                        "leaf",
+                        "--max-planes",
+                        "3",
+                        "--fast",
+                        "--method",
+                        "mcsat"},
+                       &seen);
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_EQ(seen.max_planes, 3);
   EXPECT_TRUE(seen.fast);

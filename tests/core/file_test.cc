@@ -46,7 +46,8 @@ TEST_F(AtomicFileTest, FailureMidwayKeepsOldFileIntact) {
   const std::string old_content = "the previous model, which must survive\n";
   ASSERT_TRUE(WriteFileAtomically(Path("model.json"), old_content).ok());
   const std::string big(200000, 'x');
-  for (std::size_t fail_after : {std::size_t{0}, std::size_t{16}, std::size_t{64}, std::size_t{1024}}) {
+  for (std::size_t fail_after :
+       {std::size_t{0}, std::size_t{16}, std::size_t{64}, std::size_t{1024}}) {
     AtomicWriteOptions options;
     options.chunk_bytes = 16;
     options.before_chunk = [fail_after](std::size_t written) {

@@ -51,7 +51,8 @@ TEST(Json, ForEachLineReportsTheBadLine) {
 
 TEST(Json, ForEachLineLimitsLineLength) {
   std::string text = "{\"t\": \"" + std::string(100, 'x') + "\"}\n";
-  Status s = ForEachLine(text, "t.jsonl", [](const Json&, int) { return Status::Ok(); }, 50);
+  Status s = ForEachLine(
+      text, "t.jsonl", [](const Json&, int) { return Status::Ok(); }, 50);
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
   EXPECT_EQ(s.location().line, 1);
 }

@@ -1,14 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "curio/core/rng.h"
 
-#include <algorithm>
-
-#include "curio/core/status.h"
-
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include "curio/core/status.h"
 
 namespace curio {
 namespace {
@@ -58,7 +57,11 @@ TEST(Rng, StreamsAreUncorrelated) {
     double sa = 0, sb = 0, sab = 0, saa = 0, sbb = 0;
     for (int i = 0; i < kN; ++i) {
       double x = a.Uniform(), y = b.Uniform();
-      sa += x; sb += y; sab += x * y; saa += x * x; sbb += y * y;
+      sa += x;
+      sb += y;
+      sab += x * y;
+      saa += x * x;
+      sbb += y * y;
     }
     double cov = sab / kN - (sa / kN) * (sb / kN);
     double corr = cov / std::sqrt((saa / kN - sa * sa / kN / kN) * (sbb / kN - sb * sb / kN / kN));

@@ -29,7 +29,9 @@ TEST(Text, StrictNumbers) {
 }
 
 TEST(Text, PrintableEscapesAndCuts) {
-  EXPECT_EQ(Printable("a\x01" "b"), "a\\x01b");
+  EXPECT_EQ(Printable("a\x01"
+                      "b"),
+            "a\\x01b");
   EXPECT_EQ(Printable(std::string(50, 'x'), 10), std::string(10, 'x') + "...");
   EXPECT_EQ(ToLower("AbC"), "abc");
 }

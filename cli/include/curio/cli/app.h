@@ -6,7 +6,6 @@
 // (STYLE.md §10) and, with --json, prints exactly one JSON document on stdout.
 
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -25,13 +24,13 @@ namespace curio::cli {
 
 /// Flags that every subcommand understands (given before or after the subcommand name).
 struct GlobalOptions {
-  bool json = false;      // one JSON document on stdout instead of human output.
-  bool progress = false;  // progress on stderr even when stderr is not a terminal.
-  int verbose = 0;        // -v info, -vv debug, -vvv trace.
-  bool quiet = false;     // errors only.
-  std::uint64_t seed = 0; // every random choice derives from it.
-  bool strict = false;    // skipped records become a failure (exit 65) instead of exit 1.
-  int threads = 1;        // worker threads where a command can use them; >= 1.
+  bool json = false;       // one JSON document on stdout instead of human output.
+  bool progress = false;   // progress on stderr even when stderr is not a terminal.
+  int verbose = 0;         // -v info, -vv debug, -vvv trace.
+  bool quiet = false;      // errors only.
+  std::uint64_t seed = 0;  // every random choice derives from it.
+  bool strict = false;     // skipped records become a failure (exit 65) instead of exit 1.
+  int threads = 1;         // worker threads where a command can use them; >= 1.
   Status Validate() const;
 };
 
@@ -39,7 +38,9 @@ struct GlobalOptions {
 /// document, inputs and located warnings.
 class Context {
  public:
-  Context(GlobalOptions global, std::ostream& out, std::ostream& err,
+  Context(GlobalOptions global,
+          std::ostream& out,
+          std::ostream& err,
           const std::atomic<bool>* interrupted);
 
   const GlobalOptions& global() const { return global_; }
@@ -86,24 +87,35 @@ class CommandRegistry {
  public:
   /// Creates subcommand `name` under `parent`; `run` is called when it is the deepest one parsed.
   /// A subcommand without a runner (a group such as `curio kde`) requires one of its children.
-  CLI::App* Add(CLI::App& parent, const std::string& name, const std::string& description,
+  CLI::App* Add(CLI::App& parent,
+                const std::string& name,
+                const std::string& description,
                 Runner run = nullptr);
 
   /// Binds `--flag` to an Options field; its final value is reported as options.<field_name>.
   template <typename T>
-  CLI::Option* Bind(CLI::App* app, const std::string& flag, T& field, const std::string& help,
+  CLI::Option* Bind(CLI::App* app,
+                    const std::string& flag,
+                    T& field,
+                    const std::string& help,
                     const std::string& field_name = "") {
     CLI::Option* opt = app->add_option(flag, field, help)->capture_default_str();
     Record(app, opt, field_name, [&field]() { return json::OrderedJson(field); });
     return opt;
   }
   /// Binds a boolean flag (no value).
-  CLI::Option* BindFlag(CLI::App* app, const std::string& flag, bool& field,
-                        const std::string& help, const std::string& field_name = "");
+  CLI::Option* BindFlag(CLI::App* app,
+                        const std::string& flag,
+                        bool& field,
+                        const std::string& help,
+                        const std::string& field_name = "");
   /// Binds an enum field through its names; the name is reported in JSON.
   template <typename E>
-  CLI::Option* BindEnum(CLI::App* app, const std::string& flag, E& field,
-                        std::vector<std::pair<std::string, E>> names, const std::string& help,
+  CLI::Option* BindEnum(CLI::App* app,
+                        const std::string& flag,
+                        E& field,
+                        std::vector<std::pair<std::string, E>> names,
+                        const std::string& help,
                         const std::string& field_name = "") {
     std::map<std::string, E> map(names.begin(), names.end());
     CLI::Option* opt = app->add_option(flag, field, help)
@@ -121,7 +133,9 @@ class CommandRegistry {
   void ReportOptions(const CLI::App* app, json::OrderedJson& options) const;
 
  private:
-  void Record(CLI::App* app, CLI::Option* opt, const std::string& field_name,
+  void Record(CLI::App* app,
+              CLI::Option* opt,
+              const std::string& field_name,
               std::function<json::OrderedJson()> value);
   struct Binding {
     const CLI::App* app;
@@ -136,7 +150,11 @@ class CommandRegistry {
 using RegisterFn = std::function<void(CLI::App&, CommandRegistry&)>;
 
 /// Parses argv, runs the chosen subcommand and returns the process exit code. Never throws.
-int RunMain(int argc, const char* const* argv, const RegisterFn& register_commands,
-            std::ostream& out, std::ostream& err, const std::atomic<bool>* interrupted = nullptr);
+int RunMain(int argc,
+            const char* const* argv,
+            const RegisterFn& register_commands,
+            std::ostream& out,
+            std::ostream& err,
+            const std::atomic<bool>* interrupted = nullptr);
 
 }  // namespace curio::cli

@@ -63,7 +63,8 @@ class AtomicFileWriter {
 };
 
 /// Open + Write + Commit in one call.
-Status WriteFileAtomically(const std::string& path, std::string_view content,
+Status WriteFileAtomically(const std::string& path,
+                           std::string_view content,
                            const AtomicWriteOptions& options = {});
 
 /// Creates a folder and its parents; IoError if it cannot, or if a file is in the way.

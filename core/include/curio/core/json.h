@@ -4,9 +4,8 @@
 // JSON helpers over nlohmann::json with located errors: parse failures give file:line:column, and
 // typed field access names the field and what was expected, in compiler style.
 
-#include <nlohmann/json.hpp>
-
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 
@@ -26,7 +25,8 @@ Result<Json> ReadFile(const std::string& path, const ReadFileOptions& options = 
 
 /// Calls `fn(json, line_number)` for each non-blank line of a JSON-lines text. Stops at the first
 /// non-ok Status from `fn` and returns it; a line that is not JSON gives InvalidData at file:line.
-Status ForEachLine(std::string_view text, const std::string& file,
+Status ForEachLine(std::string_view text,
+                   const std::string& file,
                    const std::function<Status(const Json&, int line)>& fn,
                    std::size_t max_line_bytes = 1 << 20);
 

@@ -29,7 +29,9 @@ class Rng {
   /// An independent generator for chain / worker `stream` (e.g. one per MCMC chain). The state is
   /// seeded from SplitMix64 of (seed, stream), so streams do not overlap in practice and do not
   /// depend on how many numbers the parent drew.
-  Rng Stream(std::uint64_t stream) const { return Rng(seed_, stream_ * 0x9E3779B97F4A7C15ULL + stream + 1); }
+  Rng Stream(std::uint64_t stream) const {
+    return Rng(seed_, stream_ * 0x9E3779B97F4A7C15ULL + stream + 1);
+  }
 
   std::uint64_t seed() const { return seed_; }
 

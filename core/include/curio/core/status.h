@@ -14,16 +14,16 @@ namespace curio {
 /// What went wrong, coarse enough to choose a process exit code (cli/exit_codes.h).
 enum class StatusCode : std::uint8_t {
   kOk = 0,
-  kInvalidArgument,    // bad option or usage: exit 64
-  kInvalidData,        // malformed or inconsistent input data: exit 65
-  kNotFound,           // input file or record missing: exit 66
-  kResourceExhausted,  // input exceeds a configured limit (grounding size, line length): exit 65
-  kUnsupported,        // valid input using a construct curio does not implement: exit 65
-  kFailedPrecondition, // e.g. "no supporting plane": the data is valid, the answer is "none": 65
-  kIoError,            // cannot write output: exit 73
-  kCancelled,          // interrupted by the user (SIGINT) after flushing: exit 130
-  kDeadlineExceeded,   // time limit hit where the caller asked for failure rather than best-so-far
-  kInternal,           // a bug in curio: exit 70
+  kInvalidArgument,     // bad option or usage: exit 64
+  kInvalidData,         // malformed or inconsistent input data: exit 65
+  kNotFound,            // input file or record missing: exit 66
+  kResourceExhausted,   // input exceeds a configured limit (grounding size, line length): exit 65
+  kUnsupported,         // valid input using a construct curio does not implement: exit 65
+  kFailedPrecondition,  // e.g. "no supporting plane": the data is valid, the answer is "none": 65
+  kIoError,             // cannot write output: exit 73
+  kCancelled,           // interrupted by the user (SIGINT) after flushing: exit 130
+  kDeadlineExceeded,    // time limit hit where the caller asked for failure rather than best-so-far
+  kInternal,            // a bug in curio: exit 70
 };
 
 /// Lower-case name of a code, e.g. "invalid data".

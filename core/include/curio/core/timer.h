@@ -27,8 +27,8 @@ class Deadline {
   static Deadline After(double seconds) {
     Deadline d;
     d.has_limit_ = seconds > 0.0;
-    d.end_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                std::chrono::duration<double>(seconds));
+    d.end_ = Clock::now() +
+             std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
     return d;
   }
   bool Expired() const { return has_limit_ && Clock::now() >= end_; }
