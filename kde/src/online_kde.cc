@@ -1,0 +1,532 @@
+// SPDX-License-Identifier: MIT
+#include "curio/kde/online_kde.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "curio/core/text.h"
+#include "internal.h"
+
+namespace curio::kde {
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+Status Check(bool ok, std::string_view field, double value, std::string_view rule) {
+  if (ok) return Status::Ok();
+  return InvalidArgument(fmt::format("OnlineKdeOptions::{} = {}; must be {}", field, value, rule));
+}
+
+double DefaultBudget(int d) {
+  return std::min(15.0, (static_cast<double>(d) * d - d) / 2.0 + 2.0 * d + 1.0);
+}
+
+// Silverman's normal-reference bandwidth of a covariance for N samples in d dimensions.
+double SilvermanFactor(int d, double n) {
+  return std::pow(4.0 / ((d + 2.0) * std::max(n, 1.0)), 2.0 / (d + 4.0));
+}
+
+}  // namespace
+
+Status OnlineKdeOptions::Validate() const {
+  CURIO_RETURN_IF_ERROR(Check(compression_threshold > 0.0 && std::isfinite(compression_threshold),
+                              "compression_threshold", compression_threshold, "> 0"));
+  CURIO_RETURN_IF_ERROR(
+      Check(discrimination_threshold > 0.0 && std::isfinite(discrimination_threshold),
+            "discrimination_threshold", discrimination_threshold, "> 0"));
+  CURIO_RETURN_IF_ERROR(Check(component_budget >= 0, "component_budget", component_budget,
+                              ">= 0 (0 = automatic)"));
+  CURIO_RETURN_IF_ERROR(Check(min_components >= 1, "min_components", min_components, ">= 1"));
+  CURIO_RETURN_IF_ERROR(
+      Check(forgetting > 0.0 && forgetting <= 1.0, "forgetting", forgetting, "in (0, 1]"));
+  CURIO_RETURN_IF_ERROR(Check(em_mahalanobis_sq > 0.0 && std::isfinite(em_mahalanobis_sq),
+                              "em_mahalanobis_sq", em_mahalanobis_sq, "> 0"));
+  CURIO_RETURN_IF_ERROR(Check(null_regularizer >= 0.0 && std::isfinite(null_regularizer),
+                              "null_regularizer", null_regularizer, ">= 0"));
+  CURIO_RETURN_IF_ERROR(Check(ridge_regularizer >= 0.0 && std::isfinite(ridge_regularizer),
+                              "ridge_regularizer", ridge_regularizer, ">= 0"));
+  CURIO_RETURN_IF_ERROR(Check(singular_eigen_ratio > 0.0 && singular_eigen_ratio < 1.0,
+                              "singular_eigen_ratio", singular_eigen_ratio, "in (0, 1)"));
+  CURIO_RETURN_IF_ERROR(Check(default_variance > 0.0 && std::isfinite(default_variance),
+                              "default_variance", default_variance, "> 0"));
+  return Status::Ok();
+}
+
+Status UnlearnOptions::Validate() const {
+  if (!(negative_bandwidth_scale > 0.0) || !std::isfinite(negative_bandwidth_scale))
+    return InvalidArgument(fmt::format(
+        "UnlearnOptions::negative_bandwidth_scale = {}; must be > 0", negative_bandwidth_scale));
+  if (!(crumble_mahalanobis >= 0.0) || !std::isfinite(crumble_mahalanobis))
+    return InvalidArgument(fmt::format("UnlearnOptions::crumble_mahalanobis = {}; must be >= 0",
+                                       crumble_mahalanobis));
+  if (max_weight_iterations < 1)
+    return InvalidArgument(fmt::format("UnlearnOptions::max_weight_iterations = {}; must be >= 1",
+                                       max_weight_iterations));
+  return Status::Ok();
+}
+
+OnlineKde::OnlineKde(const OnlineKdeOptions& options, int dim) : options_(options), dim_(dim) {
+  initial_budget_ =
+      options.component_budget > 0 ? static_cast<double>(options.component_budget)
+                                   : DefaultBudget(dim);
+  budget_ = initial_budget_;
+  bandwidth_ = Eigen::MatrixXd::Identity(dim, dim) * options.default_variance;
+}
+
+Result<OnlineKde> OnlineKde::Create(const OnlineKdeOptions& options, int dim) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  if (dim < 1) return InvalidArgument(fmt::format("OnlineKde dimension = {}; must be >= 1", dim));
+  return OnlineKde(options, dim);
+}
+
+Status OnlineKde::CheckPoint(const Eigen::VectorXd& x) const {
+  if (x.size() != dim_)
+    return InvalidArgument(
+        fmt::format("dimension mismatch: the model has {} features, the point has {}", dim_,
+                    x.size()));
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x(i)))
+      return InvalidArgument(fmt::format("feature {} is {}; features must be finite", i, x(i)));
+  return Status::Ok();
+}
+
+void OnlineKde::SetReferenceCovariance(const Eigen::MatrixXd& cov) {
+  if (cov.rows() == dim_ && cov.cols() == dim_) {
+    reference_cov_ = cov;
+  } else {
+    reference_cov_.resize(0, 0);
+  }
+}
+
+Gaussian OnlineKde::SampleMoments() const {
+  Mixture m;
+  m.reserve(components_.size());
+  for (const Component& c : components_) m.push_back({c.weight, c.mean, c.cov});
+  Gaussian g = MomentMatch(m);
+  if (n_eff_ > 1.0) g.cov *= n_eff_ / (n_eff_ - 1.0);
+  return g;
+}
+
+void OnlineKde::AddPoint(const Eigen::VectorXd& x, double weight, bool allow_shortcut) {
+  // Weight bookkeeping of recalculateIkdeTmpPars: S_t = f S_{t-1} + w, old mass scaled by f S/S_t.
+  const double s_old = options_.forgetting * sum_weights_;
+  const double s_new = s_old + weight;
+  for (Component& c : components_) c.weight *= s_old / s_new;
+  const double a_new = weight / s_new;
+  n_eff_ = options_.forgetting * n_eff_ + weight;
+  sum_weights_ = s_new;
+
+  if (allow_shortcut && options_.em_shortcut && !components_.empty()) {
+    // EM shortcut: absorb x into the closest component if it lies inside its smoothed ellipsoid.
+    double best = std::numeric_limits<double>::infinity();
+    std::size_t best_i = 0;
+    for (std::size_t i = 0; i < components_.size(); ++i) {
+      Eigen::LLT<Eigen::MatrixXd> llt(components_[i].cov + bandwidth_);
+      if (llt.info() != Eigen::Success) continue;
+      const double m2 = llt.matrixL().solve(x - components_[i].mean).squaredNorm();
+      if (m2 < best) {
+        best = m2;
+        best_i = i;
+      }
+    }
+    if (best < options_.em_mahalanobis_sq) {
+      Component& c = components_[best_i];
+      const double w_old = c.weight;
+      // Nearer sub-component of the detailed model absorbs the point too.
+      std::size_t near = 0;
+      double near_d = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 0; k < c.detail.size(); ++k) {
+        Eigen::LLT<Eigen::MatrixXd> llt(c.detail[k].cov + bandwidth_);
+        const double m2 = llt.info() == Eigen::Success
+                              ? llt.matrixL().solve(x - c.detail[k].mean).squaredNorm()
+                              : (x - c.detail[k].mean).squaredNorm();
+        if (m2 < near_d) {
+          near_d = m2;
+          near = k;
+        }
+      }
+      const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(dim_, dim_);
+      Gaussian merged = MomentMatch({{w_old, c.mean, c.cov}, {a_new, x, zero}});
+      Mixture detail;
+      for (std::size_t k = 0; k < c.detail.size(); ++k) {
+        Gaussian sub = c.detail[k];
+        sub.weight *= w_old;
+        if (k == near) sub = MomentMatch({sub, {a_new, x, zero}});
+        detail.push_back(sub);
+      }
+      for (Gaussian& g : detail) g.weight /= (w_old + a_new);
+      c.weight = merged.weight;
+      c.mean = merged.mean;
+      c.cov = merged.cov;
+      c.detail = std::move(detail);
+      return;
+    }
+  }
+  Component c;
+  c.weight = a_new;
+  c.mean = x;
+  c.cov = Eigen::MatrixXd::Zero(dim_, dim_);
+  c.detail = {Gaussian{1.0, x, c.cov}};
+  components_.push_back(std::move(c));
+}
+
+namespace internal {
+
+Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_eff,
+                                BandwidthMethod method, double singular_eigen_ratio,
+                                Eigen::MatrixXd* null_projector) {
+  const Eigen::Index d = comps.front().mean.size();
+  Mixture m;
+  for (const Component& c : comps) m.push_back({c.weight, c.mean, c.cov});
+  Gaussian g = MomentMatch(m);
+  const double total = g.weight;
+  if (n_eff > 1.0) g.cov *= n_eff / (n_eff - 1.0);
+  // Whitening in the non-singular subspace (getKernelFromSubspace.m): F = I there.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(g.cov);
+  const double lmax = es.eigenvalues()(d - 1);
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index i = 0; i < d; ++i)
+    if (lmax > 1e-300 && es.eigenvalues()(i) > singular_eigen_ratio * lmax) keep.push_back(i);
+  const auto k = static_cast<Eigen::Index>(keep.size());
+  Eigen::MatrixXd u(d, k);
+  Eigen::VectorXd lam(k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    u.col(a) = es.eigenvectors().col(keep[static_cast<std::size_t>(a)]);
+    lam(a) = es.eigenvalues()(keep[static_cast<std::size_t>(a)]);
+  }
+  if (null_projector != nullptr)
+    *null_projector = Eigen::MatrixXd::Identity(d, d) - u * u.transpose();
+  if (k == 0) return Eigen::MatrixXd::Zero(d, d);
+  const Eigen::MatrixXd w = lam.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose();  // k x d
+  const std::size_t n = comps.size();
+  std::vector<Eigen::VectorXd> mu(n);
+  std::vector<Eigen::MatrixXd> cov(n);
+  std::vector<bool> zero(n);
+  std::vector<double> alpha(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    mu[i] = w * (comps[i].mean - g.mean);
+    cov[i] = w * comps[i].cov * w.transpose();
+    zero[i] = cov[i].trace() <= 1e-14;
+    alpha[i] = comps[i].weight / total;
+  }
+  const double kd = static_cast<double>(k);
+  const double nn = std::max(n_eff, 1.0);
+  // Pilot: Silverman's normal-reference bandwidth in whitened space, G = g I (Kristan et al.
+  // 2011 eq. 15).
+  const double pilot = std::pow(4.0 / ((kd + 2.0) * nn), 2.0 / (kd + 4.0));
+  const double log2pi = std::log(2.0 * std::numbers::pi);
+  // R(p, F, G) = sum_ij a_i a_j N(D; 0, A^-1) [2 tr(AB) + tr^2(C)], A = (S_i + S_j + G)^-1,
+  // B = A - 2 A D D^T A, C = A - A D D^T A (eq. 14 with F = I); tr(AB) = tr(A^2) - 2 a^T A a and
+  // tr C = tr A - a^T a for a = A D.
+  double r = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i; j < n; ++j) {
+      const Eigen::VectorXd delta = mu[i] - mu[j];
+      double log_det_a, m2, tr_a2, ata_a, tr_a, ata;
+      if (method == BandwidthMethod::kDiagonal || (zero[i] && zero[j])) {
+        Eigen::VectorXd a_diag(k);
+        for (Eigen::Index l = 0; l < k; ++l)
+          a_diag(l) = 1.0 / (pilot + (zero[i] ? 0.0 : cov[i](l, l)) + (zero[j] ? 0.0 : cov[j](l, l)));
+        const Eigen::VectorXd av = a_diag.cwiseProduct(delta);
+        log_det_a = a_diag.array().log().sum();
+        m2 = delta.dot(av);
+        tr_a2 = a_diag.squaredNorm();
+        ata_a = av.dot(a_diag.cwiseProduct(av));
+        tr_a = a_diag.sum();
+        ata = av.squaredNorm();
+      } else {
+        Eigen::MatrixXd s = cov[i] + cov[j];
+        s.diagonal().array() += pilot;
+        Eigen::LLT<Eigen::MatrixXd> llt(s);
+        const Eigen::MatrixXd a = llt.solve(Eigen::MatrixXd::Identity(k, k));
+        double log_det_s = 0.0;
+        const Eigen::MatrixXd l = llt.matrixL();
+        for (Eigen::Index q = 0; q < k; ++q) log_det_s += 2.0 * std::log(l(q, q));
+        log_det_a = -log_det_s;
+        const Eigen::VectorXd av = a * delta;
+        m2 = delta.dot(av);
+        tr_a2 = a.squaredNorm();
+        ata_a = av.dot(a * av);
+        tr_a = a.trace();
+        ata = av.squaredNorm();
+      }
+      const double phi = std::exp(-0.5 * kd * log2pi + 0.5 * log_det_a - 0.5 * m2);
+      const double bracket = 2.0 * (tr_a2 - 2.0 * ata_a) + (tr_a - ata) * (tr_a - ata);
+      r += (i == j ? 1.0 : 2.0) * alpha[i] * alpha[j] * phi * bracket;
+    }
+  }
+  // AMISE optimum for H = h^2 F (Wand & Jones 1995 §4.3, eq. 4.17 with R(K) = (4 pi)^{-d/2}):
+  // h^{d+4} = d / ((4 pi)^{d/2} N R).
+  double h2 = 0.0;
+  if (r > 0.0 && std::isfinite(r)) {
+    const double log_h = (std::log(kd) - 0.5 * kd * std::log(4.0 * std::numbers::pi) -
+                          std::log(nn) - std::log(r)) /
+                         (kd + 4.0);
+    h2 = std::exp(2.0 * log_h);
+  } else {
+    h2 = pilot;
+  }
+  return h2 * u * lam.asDiagonal() * u.transpose();
+}
+
+}  // namespace internal
+
+void OnlineKde::RefreshBandwidth() {
+  if (components_.empty()) return;
+  Eigen::MatrixXd p0;
+  Eigen::MatrixXd h = internal::PluginBandwidth(components_, n_eff_, options_.bandwidth_method,
+                                                options_.singular_eigen_ratio, &p0);
+  Eigen::MatrixXd ref;
+  if (reference_cov_.size() > 0) {
+    ref = reference_cov_;
+  } else {
+    const Gaussian g = SampleMoments();
+    ref = g.cov + options_.default_variance * p0;
+  }
+  const Eigen::MatrixXd h_ref = SilvermanFactor(dim_, n_eff_) * ref;
+  const double nr = options_.null_regularizer, rr = options_.ridge_regularizer;
+  bandwidth_ = h + nr * nr * (p0 * h_ref * p0) + rr * rr * h_ref;
+  bandwidth_ = 0.5 * (bandwidth_ + bandwidth_.transpose());
+  // Guarantee positive definiteness whatever the regulariser settings.
+  Eigen::LLT<Eigen::MatrixXd> llt(bandwidth_);
+  if (llt.info() != Eigen::Success || (bandwidth_.diagonal().array() <= 0.0).any()) {
+    const double tr = std::max(bandwidth_.trace() / dim_, 1e-12 * options_.default_variance);
+    bandwidth_.diagonal().array() += 1e-6 * tr;
+  }
+}
+
+void OnlineKde::Revitalise() {
+  stats_.revitalised +=
+      internal::RevitaliseComponents(components_, bandwidth_, options_.compression_threshold);
+}
+
+void OnlineKde::CompressNow(const NegativeModelFn& negative) {
+  NegativeModel neg;
+  if (negative) neg = negative();
+  const int before = num_components();
+  components_ = internal::CompressComponents(components_, bandwidth_, options_,
+                                             neg.density.empty() ? nullptr : &neg);
+  ++stats_.compressions;
+  stats_.last_before = before;
+  stats_.last_after = num_components();
+  RefreshBandwidth();
+}
+
+void OnlineKde::UpdateBudget(int after) {
+  // Component-budget hysteresis (manageAutomaticCompression.m).
+  if (after > budget_) {
+    budget_ *= 1.5;
+  } else if (after <= 0.5 * budget_) {
+    budget_ = std::max(initial_budget_, 0.6 * budget_);
+  }
+}
+
+Status OnlineKde::Update(const Eigen::VectorXd& x, double weight, const NegativeModelFn& negative) {
+  CURIO_RETURN_IF_ERROR(CheckPoint(x));
+  if (!(weight > 0.0) || !std::isfinite(weight))
+    return InvalidArgument(fmt::format("update weight = {}; must be > 0", weight));
+  AddPoint(x, weight, true);
+  RefreshBandwidth();
+  if (num_components() > budget_) {
+    if (options_.revitalize) Revitalise();
+    CompressNow(negative);
+    UpdateBudget(num_components());
+  }
+  return Status::Ok();
+}
+
+Status OnlineKde::UpdateWithoutCompression(const Eigen::VectorXd& x, double weight) {
+  CURIO_RETURN_IF_ERROR(CheckPoint(x));
+  if (!(weight > 0.0) || !std::isfinite(weight))
+    return InvalidArgument(fmt::format("update weight = {}; must be > 0", weight));
+  AddPoint(x, weight, false);
+  RefreshBandwidth();
+  return Status::Ok();
+}
+
+void OnlineKde::Compress(const NegativeModelFn& negative) {
+  if (components_.empty()) return;
+  if (options_.revitalize) Revitalise();
+  CompressNow(negative);
+  UpdateBudget(num_components());
+}
+
+Mixture OnlineKde::Kde() const {
+  Mixture m;
+  m.reserve(components_.size());
+  for (const Component& c : components_) m.push_back({c.weight, c.mean, c.cov + bandwidth_});
+  return m;
+}
+
+Mixture OnlineKde::KdeMarginal(std::span<const int> dims) const { return Marginal(Kde(), dims); }
+
+Result<double> OnlineKde::LogEvaluate(const Eigen::VectorXd& x) const {
+  CURIO_RETURN_IF_ERROR(CheckPoint(x));
+  if (components_.empty()) return -std::numeric_limits<double>::infinity();
+  return MixtureEvaluator(Kde()).LogDensity(x);
+}
+
+Result<double> OnlineKde::Evaluate(const Eigen::VectorXd& x) const {
+  CURIO_ASSIGN_OR_RETURN(double l, LogEvaluate(x));
+  return std::exp(l);
+}
+
+namespace internal {
+
+json::Json OptionsToJson(const OnlineKdeOptions& o) {
+  return {{"compression_threshold", o.compression_threshold},
+          {"discrimination_threshold", o.discrimination_threshold},
+          {"component_budget", o.component_budget},
+          {"min_components", o.min_components},
+          {"forgetting", o.forgetting},
+          {"bandwidth_method", o.bandwidth_method == BandwidthMethod::kExact ? "exact" : "diagonal"},
+          {"em_shortcut", o.em_shortcut},
+          {"em_mahalanobis_sq", o.em_mahalanobis_sq},
+          {"revitalize", o.revitalize},
+          {"null_regularizer", o.null_regularizer},
+          {"ridge_regularizer", o.ridge_regularizer},
+          {"singular_eigen_ratio", o.singular_eigen_ratio},
+          {"default_variance", o.default_variance}};
+}
+
+Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& ow) {
+  if (!jo.is_object()) return InvalidData("expected an options object", ow);
+  OnlineKdeOptions o;
+  CURIO_ASSIGN_OR_RETURN(o.compression_threshold, json::GetNumber(jo, "compression_threshold", ow));
+  CURIO_ASSIGN_OR_RETURN(o.discrimination_threshold,
+                         json::GetNumber(jo, "discrimination_threshold", ow));
+  CURIO_ASSIGN_OR_RETURN(std::int64_t budget, json::GetInteger(jo, "component_budget", ow));
+  CURIO_ASSIGN_OR_RETURN(std::int64_t minc, json::GetInteger(jo, "min_components", ow));
+  o.component_budget = static_cast<int>(std::clamp<std::int64_t>(budget, -1, 1 << 30));
+  o.min_components = static_cast<int>(std::clamp<std::int64_t>(minc, -1, 1 << 30));
+  CURIO_ASSIGN_OR_RETURN(o.forgetting, json::GetNumber(jo, "forgetting", ow));
+  CURIO_ASSIGN_OR_RETURN(std::string method, json::GetString(jo, "bandwidth_method", ow));
+  if (method == "exact") {
+    o.bandwidth_method = BandwidthMethod::kExact;
+  } else if (method == "diagonal") {
+    o.bandwidth_method = BandwidthMethod::kDiagonal;
+  } else {
+    return InvalidData(fmt::format("bandwidth_method \"{}\"; expected \"exact\" or \"diagonal\"",
+                                   text::Printable(method)),
+                       {ow.file, ow.line, ow.column, json::Field(ow.field, "bandwidth_method")});
+  }
+  CURIO_ASSIGN_OR_RETURN(o.em_shortcut, json::GetBool(jo, "em_shortcut", ow));
+  CURIO_ASSIGN_OR_RETURN(o.em_mahalanobis_sq, json::GetNumber(jo, "em_mahalanobis_sq", ow));
+  CURIO_ASSIGN_OR_RETURN(o.revitalize, json::GetBool(jo, "revitalize", ow));
+  CURIO_ASSIGN_OR_RETURN(o.null_regularizer, json::GetNumber(jo, "null_regularizer", ow));
+  CURIO_ASSIGN_OR_RETURN(o.ridge_regularizer, json::GetNumber(jo, "ridge_regularizer", ow));
+  CURIO_ASSIGN_OR_RETURN(o.singular_eigen_ratio, json::GetNumber(jo, "singular_eigen_ratio", ow));
+  CURIO_ASSIGN_OR_RETURN(o.default_variance, json::GetNumber(jo, "default_variance", ow));
+  if (Status st = o.Validate(); !st.ok()) return InvalidData(st.message(), ow);
+  return o;
+}
+
+}  // namespace internal
+
+json::Json OnlineKde::ToJson() const {
+  using internal::ToJsonArray;
+  json::Json j;
+  j["format"] = "curio.kde.online_kde";
+  j["version"] = kFormatVersion;
+  j["dim"] = dim_;
+  j["options"] = internal::OptionsToJson(options_);
+  j["n_eff"] = n_eff_;
+  j["sum_weights"] = sum_weights_;
+  j["budget"] = budget_;
+  j["initial_budget"] = initial_budget_;
+  j["bandwidth"] = ToJsonArray(bandwidth_);
+  j["reference_cov"] = reference_cov_.size() > 0 ? ToJsonArray(reference_cov_) : json::Json::array();
+  json::Json comps = json::Json::array();
+  for (const Component& c : components_) {
+    json::Json jc = {{"weight", c.weight}, {"mean", ToJsonArray(c.mean)}, {"cov", ToJsonArray(c.cov)}};
+    json::Json det = json::Json::array();
+    for (const Gaussian& g : c.detail)
+      det.push_back({{"weight", g.weight}, {"mean", ToJsonArray(g.mean)}, {"cov", ToJsonArray(g.cov)}});
+    jc["detail"] = std::move(det);
+    comps.push_back(std::move(jc));
+  }
+  j["components"] = std::move(comps);
+  j["stats"] = {{"compressions", stats_.compressions}, {"revitalised", stats_.revitalised},
+                {"last_before", stats_.last_before}, {"last_after", stats_.last_after}};
+  return j;
+}
+
+Result<OnlineKde> OnlineKde::FromJson(const json::Json& j, const Location& where) {
+  using internal::MatrixFromJson;
+  using internal::VectorFromJson;
+  if (!j.is_object()) return InvalidData("expected an object for an online KDE", where);
+  CURIO_ASSIGN_OR_RETURN(std::string format, json::GetString(j, "format", where));
+  if (format != "curio.kde.online_kde")
+    return InvalidData(fmt::format("format \"{}\"; expected \"curio.kde.online_kde\"", format),
+                       {where.file, where.line, where.column, json::Field(where.field, "format")});
+  CURIO_ASSIGN_OR_RETURN(std::int64_t version, json::GetInteger(j, "version", where));
+  if (version != kFormatVersion)
+    return Unsupported(fmt::format("online KDE format version {}; this build reads version {}",
+                                   version, kFormatVersion),
+                       {where.file, where.line, where.column, json::Field(where.field, "version")});
+  CURIO_ASSIGN_OR_RETURN(std::int64_t dim64, json::GetInteger(j, "dim", where));
+  if (dim64 < 1 || dim64 > 100000)
+    return InvalidData(fmt::format("dim = {}; must be in [1, 100000]", dim64),
+                       {where.file, where.line, where.column, json::Field(where.field, "dim")});
+  const int dim = static_cast<int>(dim64);
+  CURIO_ASSIGN_OR_RETURN(const json::Json* jo, json::Member(j, "options", where));
+  Location ow = where;
+  ow.field = json::Field(where.field, "options");
+  CURIO_ASSIGN_OR_RETURN(OnlineKdeOptions o, internal::OptionsFromJson(*jo, ow));
+  OnlineKde kde(o, dim);
+  CURIO_ASSIGN_OR_RETURN(kde.n_eff_, json::GetNumber(j, "n_eff", where));
+  CURIO_ASSIGN_OR_RETURN(kde.sum_weights_, json::GetNumber(j, "sum_weights", where));
+  CURIO_ASSIGN_OR_RETURN(kde.budget_, json::GetNumber(j, "budget", where));
+  CURIO_ASSIGN_OR_RETURN(kde.initial_budget_, json::GetNumber(j, "initial_budget", where));
+  if (kde.n_eff_ < 0.0 || kde.sum_weights_ < 0.0 || kde.budget_ < 1.0 || kde.initial_budget_ < 1.0)
+    return InvalidData("n_eff, sum_weights must be >= 0 and budgets >= 1", where);
+  CURIO_ASSIGN_OR_RETURN(kde.bandwidth_, MatrixFromJson(j, "bandwidth", dim, where));
+  CURIO_ASSIGN_OR_RETURN(const json::Json* jr, json::Member(j, "reference_cov", where));
+  if (jr->is_array() && !jr->empty()) {
+    CURIO_ASSIGN_OR_RETURN(kde.reference_cov_, MatrixFromJson(j, "reference_cov", dim, where));
+  }
+  CURIO_ASSIGN_OR_RETURN(const json::Json* jc, json::Member(j, "components", where));
+  if (!jc->is_array())
+    return InvalidData(fmt::format("expected array, got {}", json::TypeName(*jc)),
+                       {where.file, where.line, where.column, json::Field(where.field, "components")});
+  for (std::size_t i = 0; i < jc->size(); ++i) {
+    Location cw = where;
+    cw.field = json::Field(where.field, fmt::format("components[{}]", i));
+    const json::Json& c = (*jc)[i];
+    if (!c.is_object()) return InvalidData("expected an object", cw);
+    Component comp;
+    CURIO_ASSIGN_OR_RETURN(comp.weight, json::GetNumber(c, "weight", cw));
+    if (comp.weight < 0.0) return InvalidData("component weight must be >= 0", cw);
+    CURIO_ASSIGN_OR_RETURN(comp.mean, VectorFromJson(c, "mean", dim, cw));
+    CURIO_ASSIGN_OR_RETURN(comp.cov, MatrixFromJson(c, "cov", dim, cw));
+    CURIO_ASSIGN_OR_RETURN(const json::Json* jd, json::Member(c, "detail", cw));
+    if (!jd->is_array() || jd->empty() || jd->size() > 2)
+      return InvalidData("detail must be an array of 1 or 2 Gaussians",
+                         {cw.file, cw.line, cw.column, json::Field(cw.field, "detail")});
+    for (std::size_t k = 0; k < jd->size(); ++k) {
+      Location dw = cw;
+      dw.field = json::Field(cw.field, fmt::format("detail[{}]", k));
+      Gaussian g;
+      CURIO_ASSIGN_OR_RETURN(g.weight, json::GetNumber((*jd)[k], "weight", dw));
+      CURIO_ASSIGN_OR_RETURN(g.mean, VectorFromJson((*jd)[k], "mean", dim, dw));
+      CURIO_ASSIGN_OR_RETURN(g.cov, MatrixFromJson((*jd)[k], "cov", dim, dw));
+      comp.detail.push_back(std::move(g));
+    }
+    kde.components_.push_back(std::move(comp));
+  }
+  if (const auto it = j.find("stats"); it != j.end() && it->is_object()) {
+    kde.stats_.compressions = it->value("compressions", 0);
+    kde.stats_.revitalised = it->value("revitalised", 0);
+    kde.stats_.last_before = it->value("last_before", 0);
+    kde.stats_.last_after = it->value("last_after", 0);
+  }
+  return kde;
+}
+
+}  // namespace curio::kde
