@@ -1,0 +1,732 @@
+// SPDX-License-Identifier: MIT
+// Inference per connected component (docs/mln.md §Inference).
+//  * Exact: Gray-code enumeration of the free atoms, O(degree) per world.
+//  * MC-SAT (Poon & Domingos 2006, Alg. 1): slice sampling; each step selects M = hard clauses +
+//    each satisfied clause with w > 0 (resp. unsatisfied with w < 0, negated) with probability
+//    1 - exp(-|w|). The selection is drawn lazily, the first time a clause is touched in the step
+//    (it depends only on the clause's state at the start of the step, which is still its state
+//    then). SampleSAT (Wei et al. 2004) starts from the previous sample, which satisfies M by
+//    construction, so its WalkSAT phase is only needed to find the first state satisfying the
+//    hard clauses; the walk inside the solution set uses zero-temperature annealing moves
+//    (random atom flip or block swap, kept iff no clause of M breaks). That move is symmetric and
+//    stays in SAT(M), so it leaves the uniform distribution on SAT(M) invariant and the chain has
+//    the MLN distribution as its stationary law (no SampleSAT bias).
+//  * Gibbs: single-site conditionals, and one categorical draw per exactly-one block.
+//  * MaxWalkSAT (Kautz et al. 1997) for MAP, block-aware.
+#include "curio/mln/inference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <limits>
+
+#include "curio/core/rng.h"
+#include "curio/core/timer.h"
+#include "problem.h"
+
+namespace curio::mln {
+
+using internal::Problem;
+using internal::State;
+
+Status InferenceOptions::Validate() const {
+  if (exact_max_atoms < 0 || exact_max_atoms > 30)
+    return InvalidArgument(fmt::format("InferenceOptions::exact_max_atoms = {}; must be in [0, 30]", exact_max_atoms));
+  if (samples < 1) return InvalidArgument(fmt::format("InferenceOptions::samples = {}; must be >= 1", samples));
+  if (burn_in < 0) return InvalidArgument(fmt::format("InferenceOptions::burn_in = {}; must be >= 0", burn_in));
+  if (chains < 1 || chains > 256)
+    return InvalidArgument(fmt::format("InferenceOptions::chains = {}; must be in [1, 256]", chains));
+  if (!(walk_sweeps >= 0.0) || walk_sweeps > 1000.0)
+    return InvalidArgument(fmt::format("InferenceOptions::walk_sweeps = {}; must be in [0, 1000]", walk_sweeps));
+  if (walk_steps < 0) return InvalidArgument(fmt::format("InferenceOptions::walk_steps = {}; must be >= 0", walk_steps));
+  if (walk_steps == 0 && walk_sweeps == 0.0)
+    return InvalidArgument("InferenceOptions::walk_steps = 0 and walk_sweeps = 0; the sampler would never move");
+  if (!(walksat_noise >= 0.0 && walksat_noise <= 1.0))
+    return InvalidArgument(fmt::format("InferenceOptions::walksat_noise = {}; must be in [0, 1]", walksat_noise));
+  if (!(map_noise >= 0.0 && map_noise <= 1.0))
+    return InvalidArgument(fmt::format("InferenceOptions::map_noise = {}; must be in [0, 1]", map_noise));
+  if (max_walksat_flips < 1) return InvalidArgument("InferenceOptions::max_walksat_flips must be >= 1");
+  if (walksat_tries < 1) return InvalidArgument("InferenceOptions::walksat_tries must be >= 1");
+  if (map_tries < 1) return InvalidArgument("InferenceOptions::map_tries must be >= 1");
+  if (map_flips < 0) return InvalidArgument("InferenceOptions::map_flips must be >= 0");
+  return Status::Ok();
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---- exact enumeration ------------------------------------------------------------------
+struct ExactOut {
+  std::vector<double> p;          // per local atom
+  std::vector<double> clause_p;   // per local clause (optional)
+  std::vector<std::int8_t> best;  // MAP world
+  double best_logw = -std::numeric_limits<double>::infinity();
+};
+
+Result<ExactOut> Exact(const Problem& p, bool want_clauses) {
+  const int n = p.n;
+  ExactOut out;
+  State s;
+  s.Init(p, std::vector<std::int8_t>(static_cast<std::size_t>(n), 0));
+  int hard_bad = 0;
+  long double logw = 0.0L;
+  for (int c = 0; c < p.num_clauses(); ++c) {
+    const bool sat = s.ntrue[static_cast<std::size_t>(c)] > 0;
+    if (p.hard[static_cast<std::size_t>(c)]) hard_bad += sat ? 0 : 1;
+    else if (sat) logw += p.weight[static_cast<std::size_t>(c)];
+  }
+  std::vector<int> bcount(p.blocks.size(), 0);
+  int blocks_bad = static_cast<int>(p.blocks.size());  // all-zero world: every block has 0 true
+  std::vector<long double> sum(static_cast<std::size_t>(n), 0.0L), csum;
+  if (want_clauses) csum.assign(static_cast<std::size_t>(p.num_clauses()), 0.0L);
+  long double z = 0.0L, shift = 0.0L;
+  bool any = false;
+  auto visit = [&]() {
+    if (hard_bad != 0 || blocks_bad != 0) return;
+    if (!any || logw > shift) {
+      const long double scale = any ? std::exp(shift - logw) : 1.0L;
+      z *= scale;
+      for (auto& v : sum) v *= scale;
+      for (auto& v : csum) v *= scale;
+      shift = logw;
+      any = true;
+    }
+    const long double w = std::exp(logw - shift);
+    z += w;
+    for (int a = 0; a < n; ++a) if (s.x[static_cast<std::size_t>(a)]) sum[static_cast<std::size_t>(a)] += w;
+    for (std::size_t c = 0; c < csum.size(); ++c) if (s.ntrue[c] > 0) csum[c] += w;
+    if (static_cast<double>(logw) > out.best_logw) {
+      out.best_logw = static_cast<double>(logw);
+      out.best = s.x;
+    }
+  };
+  visit();
+  const std::uint64_t worlds = 1ULL << n;
+  for (std::uint64_t g = 1; g < worlds; ++g) {
+    const int a = __builtin_ctzll(g);
+    const int b = p.atom_block[static_cast<std::size_t>(a)];
+    if (b >= 0) {
+      int& cnt = bcount[static_cast<std::size_t>(b)];
+      const bool was_ok = cnt == 1;
+      cnt += s.x[static_cast<std::size_t>(a)] ? -1 : 1;
+      const bool ok = cnt == 1;
+      blocks_bad += (was_ok && !ok) ? 1 : (!was_ok && ok) ? -1 : 0;
+    }
+    s.Flip(p, a, [&](int c, int old) {
+      // called before the count changes; the direction is known from which list we are in
+      (void)old;
+      (void)c;
+    });
+    // Recompute contributions of the touched clauses: before/after from counts.
+    for (int sign = 0; sign < 2; ++sign) {
+      const int l = 2 * a + sign;
+      const bool lit_now_true = (s.x[static_cast<std::size_t>(a)] == 1) != (sign == 1);
+      for (int k = p.ostart[static_cast<std::size_t>(l)]; k < p.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
+        const int c = p.occ[static_cast<std::size_t>(k)];
+        const int now = s.ntrue[static_cast<std::size_t>(c)];
+        const int before = lit_now_true ? now - 1 : now + 1;
+        const bool sat_before = before > 0, sat_now = now > 0;
+        if (sat_before == sat_now) continue;
+        if (p.hard[static_cast<std::size_t>(c)]) hard_bad += sat_now ? -1 : 1;
+        else logw += (sat_now ? 1.0L : -1.0L) * p.weight[static_cast<std::size_t>(c)];
+      }
+    }
+    visit();
+  }
+  if (!any || z <= 0.0L)
+    return FailedPrecondition(fmt::format("hard constraints are unsatisfiable: no world of a "
+                                          "{}-atom component satisfies them", n));
+  out.p.resize(static_cast<std::size_t>(n));
+  for (int a = 0; a < n; ++a) out.p[static_cast<std::size_t>(a)] = static_cast<double>(sum[static_cast<std::size_t>(a)] / z);
+  out.clause_p.resize(csum.size());
+  for (std::size_t c = 0; c < csum.size(); ++c) out.clause_p[c] = static_cast<double>(csum[c] / z);
+  return out;
+}
+
+// ---- samplers -----------------------------------------------------------------------------
+struct ChainOut {
+  std::vector<double> count;          // true count per local atom
+  std::vector<double> clause_count;   // satisfied count per clause (optional)
+  std::vector<std::uint8_t> trace;    // samples x n (optional)
+  std::vector<std::int8_t> final_state;
+};
+
+class Sampler {
+ public:
+  Sampler(const Problem& p, const InferenceOptions& o, Rng rng) : p_(p), o_(o), rng_(rng) {
+    stamp_.assign(static_cast<std::size_t>(p.num_clauses()), -1);
+    inm_.assign(static_cast<std::size_t>(p.num_clauses()), 0);
+    keep_prob_.resize(static_cast<std::size_t>(p.num_clauses()));
+    for (int c = 0; c < p.num_clauses(); ++c)
+      keep_prob_[static_cast<std::size_t>(c)] = 1.0 - std::exp(-std::fabs(p.weight[static_cast<std::size_t>(c)]));
+  }
+
+  Status Start(const std::vector<std::int8_t>* warm) {
+    for (int t = 0; t < o_.walksat_tries; ++t) {
+      if (warm && t == 0) s_.Init(p_, *warm);
+      else s_.Init(p_, internal::RandomAssignment(p_, rng_));
+      if (internal::SatisfyHard(p_, s_, rng_, o_.max_walksat_flips, o_.walksat_noise)) return Status::Ok();
+    }
+    return FailedPrecondition(fmt::format(
+        "hard constraints look unsatisfiable: WalkSAT found no state satisfying them in {} tries of "
+        "{} flips ({}-atom component)", o_.walksat_tries, o_.max_walksat_flips, p_.n));
+  }
+
+  // One MC-SAT step.
+  void McSatStep() {
+    ++step_;
+    const long moves = static_cast<long>(o_.walk_steps) + static_cast<long>(o_.walk_sweeps * p_.n);
+    for (long m = 0; m < moves; ++m) {
+      const int a = static_cast<int>(rng_.UniformInt(static_cast<std::uint64_t>(p_.n)));
+      const int b = p_.atom_block[static_cast<std::size_t>(a)];
+      if (b < 0) {
+        if (FlipKeepsM(a)) s_.Flip(p_, a);
+        continue;
+      }
+      const auto& mem = p_.blocks[static_cast<std::size_t>(b)];
+      const int t = s_.block_true[static_cast<std::size_t>(b)];
+      int c = a;
+      if (a == t) {
+        c = mem[rng_.UniformInt(mem.size() - 1)];
+        if (c == t) c = mem.back();
+      }
+      // Swap t -> 0, c -> 1; keep iff no clause of M breaks.
+      TouchAtom(t);
+      TouchAtom(c);
+      bool ok = true;
+      s_.Flip(p_, t);
+      s_.Flip(p_, c);
+      ok = AtomClausesOk(t) && AtomClausesOk(c);
+      if (!ok) {
+        s_.Flip(p_, c);
+        s_.Flip(p_, t);
+      }
+    }
+  }
+
+  void GibbsSweep() {
+    for (int a = 0; a < p_.n; ++a) {
+      if (p_.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
+      // log-odds of x_a = 1 vs 0 given the rest
+      double delta = 0.0;  // logw(flipped) - logw(current)
+      bool flipped_violates = false;
+      const int cur = s_.x[static_cast<std::size_t>(a)];
+      const int true_lit = 2 * a + (cur ? 0 : 1);
+      for (int k = p_.ostart[static_cast<std::size_t>(true_lit)]; k < p_.ostart[static_cast<std::size_t>(true_lit) + 1]; ++k) {
+        const int c = p_.occ[static_cast<std::size_t>(k)];
+        if (s_.ntrue[static_cast<std::size_t>(c)] == 1) {
+          if (p_.hard[static_cast<std::size_t>(c)]) flipped_violates = true;
+          else delta -= p_.weight[static_cast<std::size_t>(c)];
+        }
+      }
+      const int false_lit = true_lit ^ 1;
+      for (int k = p_.ostart[static_cast<std::size_t>(false_lit)]; k < p_.ostart[static_cast<std::size_t>(false_lit) + 1]; ++k) {
+        const int c = p_.occ[static_cast<std::size_t>(k)];
+        if (s_.ntrue[static_cast<std::size_t>(c)] == 0 && !p_.hard[static_cast<std::size_t>(c)])
+          delta += p_.weight[static_cast<std::size_t>(c)];
+      }
+      if (flipped_violates) continue;
+      const double p_flip = 1.0 / (1.0 + std::exp(-delta));
+      if (rng_.Uniform() < p_flip) s_.Flip(p_, a);
+    }
+    for (std::size_t b = 0; b < p_.blocks.size(); ++b) {
+      const auto& mem = p_.blocks[b];
+      const int t = s_.block_true[b];
+      logw_.assign(mem.size(), 0.0);
+      for (std::size_t i = 0; i < mem.size(); ++i) {
+        if (mem[i] == t) continue;
+        const double base = SoftScoreAround(t, mem[i]);
+        s_.Flip(p_, t);
+        s_.Flip(p_, mem[i]);
+        const bool ok = HardOkAround(t, mem[i]);
+        const double after = SoftScoreAround(t, mem[i]);
+        s_.Flip(p_, mem[i]);
+        s_.Flip(p_, t);
+        logw_[i] = ok ? after - base : -std::numeric_limits<double>::infinity();
+      }
+      double mx = -std::numeric_limits<double>::infinity();
+      for (double v : logw_) mx = std::max(mx, v);
+      probs_.resize(mem.size());
+      for (std::size_t i = 0; i < mem.size(); ++i) probs_[i] = std::exp(logw_[i] - mx);
+      const std::size_t pick = rng_.Categorical(probs_);
+      if (mem[pick] != t) {
+        s_.Flip(p_, t);
+        s_.Flip(p_, mem[pick]);
+      }
+    }
+  }
+
+  State& state() { return s_; }
+
+ private:
+  // Records the start-of-step selection of every clause of atom a (before any change).
+  void TouchAtom(int a) {
+    for (int sign = 0; sign < 2; ++sign) {
+      const int l = 2 * a + sign;
+      for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k)
+        Select(p_.occ[static_cast<std::size_t>(k)]);
+    }
+  }
+  // inm_: 0 not in M, 1 must stay satisfied, 2 must stay unsatisfied (negated, w < 0).
+  void Select(int c) {
+    const std::size_t cu = static_cast<std::size_t>(c);
+    if (stamp_[cu] == step_) return;
+    stamp_[cu] = step_;
+    if (p_.hard[cu]) { inm_[cu] = 1; return; }
+    const double w = p_.weight[cu];
+    const bool sat = s_.ntrue[cu] > 0;
+    inm_[cu] = 0;
+    if (w > 0 && sat && rng_.Uniform() < keep_prob_[cu]) inm_[cu] = 1;
+    else if (w < 0 && !sat && rng_.Uniform() < keep_prob_[cu]) inm_[cu] = 2;
+  }
+  bool FlipKeepsM(int a) {
+    TouchAtom(a);
+    const int cur = s_.x[static_cast<std::size_t>(a)];
+    const int true_lit = 2 * a + (cur ? 0 : 1);
+    for (int k = p_.ostart[static_cast<std::size_t>(true_lit)]; k < p_.ostart[static_cast<std::size_t>(true_lit) + 1]; ++k) {
+      const int c = p_.occ[static_cast<std::size_t>(k)];
+      if (inm_[static_cast<std::size_t>(c)] == 1 && s_.ntrue[static_cast<std::size_t>(c)] == 1) return false;
+    }
+    const int false_lit = true_lit ^ 1;
+    for (int k = p_.ostart[static_cast<std::size_t>(false_lit)]; k < p_.ostart[static_cast<std::size_t>(false_lit) + 1]; ++k) {
+      const int c = p_.occ[static_cast<std::size_t>(k)];
+      if (inm_[static_cast<std::size_t>(c)] == 2) return false;
+    }
+    return true;
+  }
+  bool AtomClausesOk(int a) const {
+    for (int sign = 0; sign < 2; ++sign) {
+      const int l = 2 * a + sign;
+      for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
+        const int c = p_.occ[static_cast<std::size_t>(k)];
+        const int m = inm_[static_cast<std::size_t>(c)];
+        const int nt = s_.ntrue[static_cast<std::size_t>(c)];
+        if ((m == 1 && nt == 0) || (m == 2 && nt > 0)) return false;
+      }
+    }
+    return true;
+  }
+  // Sum of weights of satisfied soft clauses touching a or b (each clause once).
+  double SoftScoreAround(int a, int b) {
+    double sum = 0.0;
+    for (int atom : {a, b})
+      for (int sign = 0; sign < 2; ++sign) {
+        const int l = 2 * atom + sign;
+        for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
+          const int c = p_.occ[static_cast<std::size_t>(k)];
+          if (atom == b && ClauseHasAtom(c, a)) continue;  // counted with a
+          if (!p_.hard[static_cast<std::size_t>(c)] && s_.ntrue[static_cast<std::size_t>(c)] > 0)
+            sum += p_.weight[static_cast<std::size_t>(c)];
+        }
+      }
+    return sum;
+  }
+  bool HardOkAround(int a, int b) const {
+    for (int atom : {a, b})
+      for (int sign = 0; sign < 2; ++sign) {
+        const int l = 2 * atom + sign;
+        for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
+          const int c = p_.occ[static_cast<std::size_t>(k)];
+          if (p_.hard[static_cast<std::size_t>(c)] && s_.ntrue[static_cast<std::size_t>(c)] == 0) return false;
+        }
+      }
+    return true;
+  }
+  bool ClauseHasAtom(int c, int a) const {
+    for (int k = p_.cstart[static_cast<std::size_t>(c)]; k < p_.cstart[static_cast<std::size_t>(c) + 1]; ++k)
+      if ((p_.lits[static_cast<std::size_t>(k)] >> 1) == a) return true;
+    return false;
+  }
+
+  const Problem& p_;
+  const InferenceOptions& o_;
+  Rng rng_;
+  State s_;
+  long step_ = 0;
+  std::vector<long> stamp_;
+  std::vector<std::int8_t> inm_;
+  std::vector<double> keep_prob_, logw_, probs_;
+};
+
+Result<ChainOut> RunChain(const Problem& p, const InferenceOptions& o, Method method, Rng rng,
+                          const std::vector<std::int8_t>* warm, bool keep_trace, bool want_clauses) {
+  Sampler sampler(p, o, rng);
+  CURIO_RETURN_IF_ERROR(sampler.Start(warm));
+  ChainOut out;
+  out.count.assign(static_cast<std::size_t>(p.n), 0.0);
+  if (want_clauses) out.clause_count.assign(static_cast<std::size_t>(p.num_clauses()), 0.0);
+  if (keep_trace) out.trace.reserve(static_cast<std::size_t>(o.samples) * static_cast<std::size_t>(p.n));
+  for (int it = 0; it < o.burn_in + o.samples; ++it) {
+    if (method == Method::kGibbs) sampler.GibbsSweep();
+    else sampler.McSatStep();
+    if (it < o.burn_in) continue;
+    const State& s = sampler.state();
+    for (int a = 0; a < p.n; ++a) out.count[static_cast<std::size_t>(a)] += s.x[static_cast<std::size_t>(a)];
+    if (keep_trace) out.trace.insert(out.trace.end(), s.x.begin(), s.x.end());
+    for (std::size_t c = 0; c < out.clause_count.size(); ++c) out.clause_count[c] += s.ntrue[c] > 0 ? 1.0 : 0.0;
+  }
+  out.final_state = sampler.state().x;
+  return out;
+}
+
+}  // namespace
+
+double SplitRhat(const std::vector<std::vector<double>>& chains) {
+  // Split each chain in halves (Gelman et al., BDA3 §11.4).
+  std::vector<std::vector<double>> parts;
+  for (const auto& c : chains) {
+    const std::size_t h = c.size() / 2;
+    if (h < 2) return kNaN;
+    parts.emplace_back(c.begin(), c.begin() + static_cast<long>(h));
+    parts.emplace_back(c.begin() + static_cast<long>(h), c.begin() + static_cast<long>(2 * h));
+  }
+  const double m = static_cast<double>(parts.size());
+  const double n = static_cast<double>(parts[0].size());
+  std::vector<double> mean(parts.size()), var(parts.size());
+  double grand = 0.0;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    double s = 0.0;
+    for (double v : parts[j]) s += v;
+    mean[j] = s / n;
+    grand += mean[j];
+    double ss = 0.0;
+    for (double v : parts[j]) ss += (v - mean[j]) * (v - mean[j]);
+    var[j] = ss / (n - 1.0);
+  }
+  grand /= m;
+  double b = 0.0, w = 0.0;
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    b += (mean[j] - grand) * (mean[j] - grand);
+    w += var[j];
+  }
+  b *= n / (m - 1.0);
+  w /= m;
+  if (w <= 0.0) return b > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
+  const double var_plus = (n - 1.0) / n * w + b / n;
+  return std::sqrt(var_plus / w);
+}
+
+double EffectiveSampleSize(const std::vector<std::vector<double>>& chains) {
+  // Multi-chain autocorrelation with Geyer's initial positive sequence (BDA3 §11.5).
+  const std::size_t m = chains.size();
+  const std::size_t n = chains[0].size();
+  if (n < 4) return kNaN;
+  std::vector<double> mean(m), var(m);
+  double grand = 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    double s = 0.0;
+    for (double v : chains[j]) s += v;
+    mean[j] = s / static_cast<double>(n);
+    grand += mean[j];
+    double ss = 0.0;
+    for (double v : chains[j]) ss += (v - mean[j]) * (v - mean[j]);
+    var[j] = ss / static_cast<double>(n - 1);
+  }
+  grand /= static_cast<double>(m);
+  double w = 0.0, b = 0.0;
+  for (std::size_t j = 0; j < m; ++j) {
+    w += var[j];
+    b += (mean[j] - grand) * (mean[j] - grand);
+  }
+  w /= static_cast<double>(m);
+  b = m > 1 ? b * static_cast<double>(n) / static_cast<double>(m - 1) : 0.0;
+  const double var_plus = (static_cast<double>(n) - 1.0) / static_cast<double>(n) * w + b / static_cast<double>(n);
+  if (var_plus <= 0.0) return kNaN;
+  auto rho = [&](std::size_t t) {
+    double acov = 0.0;
+    for (std::size_t j = 0; j < m; ++j) {
+      double s = 0.0;
+      for (std::size_t i = 0; i + t < n; ++i) s += (chains[j][i] - mean[j]) * (chains[j][i + t] - mean[j]);
+      acov += s / static_cast<double>(n);
+    }
+    acov /= static_cast<double>(m);
+    return 1.0 - (w - acov) / var_plus;
+  };
+  double sum = 0.0;
+  double prev_pair = std::numeric_limits<double>::infinity();
+  for (std::size_t t = 0; t + 1 < n; t += 2) {
+    double pair = rho(t) + rho(t + 1);
+    if (pair < 0.0) break;
+    pair = std::min(pair, prev_pair);  // initial monotone sequence
+    prev_pair = pair;
+    sum += pair;
+  }
+  const double tau = -1.0 + 2.0 * sum;
+  return static_cast<double>(m * n) / std::max(tau, 1.0 / std::log10(static_cast<double>(m * n) + 10.0));
+}
+
+Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& options, WarmState* warm) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  Timer timer;
+  Marginals out;
+  std::vector<std::int8_t> values = net.atom_value;
+  int fixed = 0, live = 0;
+  CURIO_ASSIGN_OR_RETURN(std::vector<Problem> comps, internal::Decompose(net, values, &fixed, &live));
+  out.summary.fixed_by_propagation = fixed;
+  out.summary.live_clauses = live;
+  out.summary.components = static_cast<int>(comps.size());
+  out.probability.assign(static_cast<std::size_t>(net.num_atoms()), 0.0);
+  for (int a = 0; a < net.num_atoms(); ++a)
+    if (values[static_cast<std::size_t>(a)] >= 0) out.probability[static_cast<std::size_t>(a)] = values[static_cast<std::size_t>(a)];
+  if (options.keep_clause_probabilities) {
+    out.clause_probability.assign(static_cast<std::size_t>(net.num_clauses()), 0.0);
+    for (int c = 0; c < net.num_clauses(); ++c) {  // decided clauses
+      bool sat = false;
+      for (int k = net.clause_start[static_cast<std::size_t>(c)]; k < net.clause_start[static_cast<std::size_t>(c) + 1]; ++k) {
+        const int l = net.lits[static_cast<std::size_t>(k)];
+        const int v = values[static_cast<std::size_t>(LitAtom(l))];
+        if (v >= 0 && (v == 1) != LitNegated(l)) sat = true;
+      }
+      out.clause_probability[static_cast<std::size_t>(c)] = sat ? 1.0 : 0.0;
+    }
+  }
+  const int chains = options.chains;
+  if (warm && warm->chain_state.size() != static_cast<std::size_t>(chains)) warm->chain_state.assign(static_cast<std::size_t>(chains), {});
+  Rng root(options.seed);
+  double max_rhat = 1.0, min_ess = std::numeric_limits<double>::infinity();
+  long total_steps = 0;
+  double sample_seconds = 0.0;
+  bool used_exact = false, used_mcsat = false, used_gibbs = false;
+  for (std::size_t ci = 0; ci < comps.size(); ++ci) {
+    const Problem& p = comps[ci];
+    out.summary.free_atoms += p.n;
+    out.summary.largest_component_atoms = std::max(out.summary.largest_component_atoms, p.n);
+    const bool exact = options.method == Method::kExact ||
+                       (options.method == Method::kAuto && p.n <= options.exact_max_atoms);
+    if (exact) {
+      if (p.n > 30)
+        return ResourceExhausted(fmt::format("exact inference on a component of {} free atoms (limit "
+                                             "30); use --method mcsat", p.n));
+      CURIO_ASSIGN_OR_RETURN(ExactOut e, Exact(p, options.keep_clause_probabilities));
+      for (int a = 0; a < p.n; ++a) out.probability[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] = e.p[static_cast<std::size_t>(a)];
+      for (std::size_t c = 0; c < e.clause_p.size(); ++c) out.clause_probability[static_cast<std::size_t>(p.clause_global[c])] = e.clause_p[c];
+      ++out.summary.exact_components;
+      used_exact = true;
+      continue;
+    }
+    const Method m = options.method == Method::kGibbs ? Method::kGibbs : Method::kMcSat;
+    (m == Method::kGibbs ? used_gibbs : used_mcsat) = true;
+    ++out.summary.sampled_components;
+    const bool keep_trace = static_cast<double>(p.n) * options.samples <= 2.0e7;
+    std::vector<ChainOut> runs;
+    Timer st;
+    for (int k = 0; k < chains; ++k) {
+      std::vector<std::int8_t> warm_local;
+      const std::vector<std::int8_t>* wp = nullptr;
+      if (warm && !warm->chain_state[static_cast<std::size_t>(k)].empty()) {
+        const auto& g = warm->chain_state[static_cast<std::size_t>(k)];
+        if (g.size() == static_cast<std::size_t>(net.num_atoms())) {
+          warm_local.resize(static_cast<std::size_t>(p.n));
+          for (int a = 0; a < p.n; ++a) warm_local[static_cast<std::size_t>(a)] = g[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] > 0 ? 1 : 0;
+          // repair blocks: exactly one true member
+          for (const auto& b : p.blocks) {
+            int first = -1;
+            for (int a : b) if (warm_local[static_cast<std::size_t>(a)]) { if (first < 0) first = a; else warm_local[static_cast<std::size_t>(a)] = 0; }
+            if (first < 0) warm_local[static_cast<std::size_t>(b[0])] = 1;
+          }
+          wp = &warm_local;
+        }
+      }
+      CURIO_ASSIGN_OR_RETURN(ChainOut r, RunChain(p, options, m, root.Stream(ci * 1000003ULL + static_cast<std::uint64_t>(k)), wp,
+                                                  keep_trace && chains >= 1, options.keep_clause_probabilities));
+      runs.push_back(std::move(r));
+      if (options.progress &&
+          !options.progress(static_cast<long>(ci) * chains + k + 1, static_cast<long>(comps.size()) * chains, "sampling"))
+        return Cancelled("inference cancelled");
+    }
+    sample_seconds += st.ElapsedSeconds();
+    total_steps += static_cast<long>(options.burn_in + options.samples) * chains;
+    const double total = static_cast<double>(options.samples) * chains;
+    for (int a = 0; a < p.n; ++a) {
+      double sum = 0.0;
+      for (const ChainOut& r : runs) sum += r.count[static_cast<std::size_t>(a)];
+      out.probability[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] = sum / total;
+    }
+    if (options.keep_clause_probabilities)
+      for (int c = 0; c < p.num_clauses(); ++c) {
+        double sum = 0.0;
+        for (const ChainOut& r : runs) sum += r.clause_count[static_cast<std::size_t>(c)];
+        out.clause_probability[static_cast<std::size_t>(p.clause_global[static_cast<std::size_t>(c)])] = sum / total;
+      }
+    if (warm)
+      for (int k = 0; k < chains; ++k) {
+        auto& g = warm->chain_state[static_cast<std::size_t>(k)];
+        if (g.size() != static_cast<std::size_t>(net.num_atoms())) g.assign(static_cast<std::size_t>(net.num_atoms()), -1);
+        for (int a = 0; a < p.n; ++a) g[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] = runs[static_cast<std::size_t>(k)].final_state[static_cast<std::size_t>(a)];
+      }
+    if (keep_trace) {
+      std::vector<std::vector<double>> tr(static_cast<std::size_t>(chains));
+      for (int a = 0; a < p.n; ++a) {
+        if (!net.atom_is_query[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])]) continue;
+        bool varies = false;
+        for (int k = 0; k < chains; ++k) {
+          auto& t = tr[static_cast<std::size_t>(k)];
+          t.resize(static_cast<std::size_t>(options.samples));
+          const auto& trace = runs[static_cast<std::size_t>(k)].trace;
+          for (int i = 0; i < options.samples; ++i) {
+            t[static_cast<std::size_t>(i)] = trace[static_cast<std::size_t>(i) * static_cast<std::size_t>(p.n) + static_cast<std::size_t>(a)];
+            varies = varies || t[static_cast<std::size_t>(i)] != t[0];
+          }
+        }
+        if (!varies) continue;
+        const double ess = EffectiveSampleSize(tr);
+        if (std::isfinite(ess)) min_ess = std::min(min_ess, ess);
+        if (chains >= 2) {
+          const double r = SplitRhat(tr);
+          if (std::isfinite(r)) max_rhat = std::max(max_rhat, r);
+        }
+      }
+    }
+  }
+  std::string method;
+  if (used_exact) method = "exact";
+  if (used_mcsat) method += method.empty() ? "mcsat" : "+mcsat";
+  if (used_gibbs) method += method.empty() ? "gibbs" : "+gibbs";
+  out.summary.method = method.empty() ? "none" : method;
+  out.summary.max_rhat = max_rhat;
+  out.summary.min_ess = std::isfinite(min_ess) ? min_ess : 0.0;
+  out.summary.seconds = timer.ElapsedSeconds();
+  out.summary.seconds_per_sample = total_steps > 0 ? sample_seconds / static_cast<double>(total_steps) : 0.0;
+  return out;
+}
+
+// ---- MAP ----------------------------------------------------------------------------------
+namespace {
+// MaxWalkSAT with block-aware moves; cost = sum of violated soft weights (|w|) + hard_w * #hard.
+std::vector<std::int8_t> MaxWalkSat(const Problem& p, const InferenceOptions& o, Rng& rng, double& best_cost) {
+  double soft_total = 0.0;
+  for (int c = 0; c < p.num_clauses(); ++c) if (!p.hard[static_cast<std::size_t>(c)]) soft_total += std::fabs(p.weight[static_cast<std::size_t>(c)]);
+  const double hard_w = soft_total + 1.0;
+  auto cost_of = [&](int c, int nt) -> double {
+    if (p.hard[static_cast<std::size_t>(c)]) return nt == 0 ? hard_w : 0.0;
+    const double w = p.weight[static_cast<std::size_t>(c)];
+    if (w > 0) return nt == 0 ? w : 0.0;
+    return nt > 0 ? -w : 0.0;
+  };
+  std::vector<std::int8_t> best;
+  best_cost = std::numeric_limits<double>::infinity();
+  for (int t = 0; t < o.map_tries; ++t) {
+    State s;
+    s.Init(p, internal::RandomAssignment(p, rng));
+    std::vector<int> bad, pos(static_cast<std::size_t>(p.num_clauses()), -1);
+    double cost = 0.0;
+    auto refresh = [&](int c) {
+      const bool is_bad = cost_of(c, s.ntrue[static_cast<std::size_t>(c)]) > 0.0;
+      int& ps = pos[static_cast<std::size_t>(c)];
+      if (is_bad && ps < 0) { ps = static_cast<int>(bad.size()); bad.push_back(c); }
+      else if (!is_bad && ps >= 0) {
+        const int last = bad.back();
+        bad[static_cast<std::size_t>(ps)] = last;
+        pos[static_cast<std::size_t>(last)] = ps;
+        bad.pop_back();
+        ps = -1;
+      }
+    };
+    for (int c = 0; c < p.num_clauses(); ++c) { cost += cost_of(c, s.ntrue[static_cast<std::size_t>(c)]); refresh(c); }
+    auto flip = [&](int a) {
+      s.Flip(p, a, [&](int c, int old) {
+        (void)old;
+        cost -= cost_of(c, s.ntrue[static_cast<std::size_t>(c)]);
+      });
+      for (int sign = 0; sign < 2; ++sign) {
+        const int l = 2 * a + sign;
+        for (int k = p.ostart[static_cast<std::size_t>(l)]; k < p.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
+          const int c = p.occ[static_cast<std::size_t>(k)];
+          cost += cost_of(c, s.ntrue[static_cast<std::size_t>(c)]);
+          refresh(c);
+        }
+      }
+    };
+    auto move_of = [&](int a, int m[2]) {
+      const int b = p.atom_block[static_cast<std::size_t>(a)];
+      if (b < 0) { m[0] = a; m[1] = -1; return; }
+      const int tr = s.block_true[static_cast<std::size_t>(b)];
+      if (a != tr) { m[0] = tr; m[1] = a; return; }
+      const auto& mem = p.blocks[static_cast<std::size_t>(b)];
+      int c = mem[rng.UniformInt(mem.size() - 1)];
+      if (c == tr) c = mem.back();
+      m[0] = tr; m[1] = c;
+    };
+    auto apply = [&](const int m[2]) { flip(m[0]); if (m[1] >= 0) flip(m[1]); };
+    auto undo = [&](const int m[2]) { if (m[1] >= 0) flip(m[1]); flip(m[0]); };
+    if (cost < best_cost) { best_cost = cost; best = s.x; }
+    for (int f = 0; f < o.map_flips && !bad.empty(); ++f) {
+      const int c = bad[rng.UniformInt(bad.size())];
+      const int b = p.cstart[static_cast<std::size_t>(c)], e = p.cstart[static_cast<std::size_t>(c) + 1];
+      int chosen[2] = {-1, -1};
+      if (rng.Bernoulli(o.map_noise)) {
+        move_of(p.lits[static_cast<std::size_t>(b + static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(e - b))))] >> 1, chosen);
+      } else {
+        double bc = std::numeric_limits<double>::infinity();
+        for (int k = b; k < e; ++k) {
+          int m[2];
+          move_of(p.lits[static_cast<std::size_t>(k)] >> 1, m);
+          apply(m);
+          const double cc = cost;
+          undo(m);
+          if (cc < bc) { bc = cc; chosen[0] = m[0]; chosen[1] = m[1]; }
+        }
+      }
+      if (chosen[0] < 0) continue;
+      apply(chosen);
+      if (cost < best_cost - 1e-12) { best_cost = cost; best = s.x; }
+    }
+  }
+  return best;
+}
+}  // namespace
+
+Result<MapResult> Map(const GroundNetwork& net, const InferenceOptions& options) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  Timer timer;
+  MapResult out;
+  std::vector<std::int8_t> values = net.atom_value;
+  int fixed = 0, live = 0;
+  CURIO_ASSIGN_OR_RETURN(std::vector<Problem> comps, internal::Decompose(net, values, &fixed, &live));
+  out.summary.fixed_by_propagation = fixed;
+  out.summary.live_clauses = live;
+  out.summary.components = static_cast<int>(comps.size());
+  out.value = values;
+  Rng root(options.seed);
+  for (std::size_t ci = 0; ci < comps.size(); ++ci) {
+    const Problem& p = comps[ci];
+    out.summary.free_atoms += p.n;
+    out.summary.largest_component_atoms = std::max(out.summary.largest_component_atoms, p.n);
+    std::vector<std::int8_t> x;
+    if ((options.method == Method::kAuto && p.n <= options.exact_max_atoms) || options.method == Method::kExact) {
+      if (p.n > 30) return ResourceExhausted(fmt::format("exact MAP on a component of {} free atoms (limit 30)", p.n));
+      CURIO_ASSIGN_OR_RETURN(ExactOut e, Exact(p, false));
+      x = e.best;
+      ++out.summary.exact_components;
+    } else {
+      Rng rng = root.Stream(ci);
+      double c = 0.0;
+      x = MaxWalkSat(p, options, rng, c);
+      ++out.summary.sampled_components;
+    }
+    for (int a = 0; a < p.n; ++a) out.value[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] = x[static_cast<std::size_t>(a)];
+  }
+  // Cost over the whole network.
+  for (int c = 0; c < net.num_clauses(); ++c) {
+    bool sat = false;
+    for (int k = net.clause_start[static_cast<std::size_t>(c)]; k < net.clause_start[static_cast<std::size_t>(c) + 1]; ++k) {
+      const int l = net.lits[static_cast<std::size_t>(k)];
+      if ((out.value[static_cast<std::size_t>(LitAtom(l))] == 1) != LitNegated(l)) sat = true;
+    }
+    if (net.hard[static_cast<std::size_t>(c)]) { if (!sat) out.hard_satisfied = false; continue; }
+    const double w = net.weight[static_cast<std::size_t>(c)];
+    if (w > 0 && !sat) out.cost += w;
+    if (w < 0 && sat) out.cost -= w;
+  }
+  for (const auto& b : net.blocks) {
+    int n = 0;
+    for (int a : b) n += out.value[static_cast<std::size_t>(a)] == 1 ? 1 : 0;
+    if (n != 1) out.hard_satisfied = false;
+  }
+  out.summary.method = out.summary.sampled_components > 0 ? (out.summary.exact_components > 0 ? "exact+maxwalksat" : "maxwalksat") : "exact";
+  out.summary.seconds = timer.ElapsedSeconds();
+  return out;
+}
+
+}  // namespace curio::mln
