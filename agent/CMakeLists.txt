@@ -1,8 +1,19 @@
 # SPDX-License-Identifier: MIT
 # curio::agent — goal generators, drives and attention filter, planner, executor, Table 5 checker.
+# The default planning domain (data/george.domain) is compiled into the library so that the
+# binary needs no data files; a domain file given at run time replaces it.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  "${CMAKE_CURRENT_SOURCE_DIR}/data/george.domain")
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/data/george.domain" CURIO_GEORGE_DOMAIN)
+configure_file(src/george_domain.cc.in "${CMAKE_CURRENT_BINARY_DIR}/george_domain.cc" @ONLY)
+
 add_library(curio_agent
+  src/george.cc
+  src/motivation.cc
   src/planner.cc
-  src/world.cc)
+  src/policy.cc
+  src/world.cc
+  "${CMAKE_CURRENT_BINARY_DIR}/george_domain.cc")
 add_library(curio::agent ALIAS curio_agent)
 target_include_directories(curio_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(curio_agent PUBLIC curio::core PRIVATE curio::warnings)

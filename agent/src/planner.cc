@@ -131,8 +131,10 @@ std::string Describe(const SExpr& e) {
 bool IsKeyword(const SExpr& e, std::string_view word) { return e.is_atom && e.atom == word; }
 
 // Parses "a b - t c ?x - u" typed lists. Untyped names are of type "object".
-Result<std::vector<TypedName>> ParseTypedList(const std::string& file, const SExpr& list,
-                                              std::size_t from, bool variables) {
+Result<std::vector<TypedName>> ParseTypedList(const std::string& file,
+                                              const SExpr& list,
+                                              std::size_t from,
+                                              bool variables) {
   std::vector<TypedName> out;
   std::vector<std::string> pending;
   for (std::size_t i = from; i < list.list.size(); ++i) {
@@ -148,7 +150,8 @@ Result<std::vector<TypedName>> ParseTypedList(const std::string& file, const SEx
       continue;
     }
     if (variables != (e.atom[0] == '?'))
-      return ErrorAt(file, e,
+      return ErrorAt(file,
+                     e,
                      variables ? "expected a variable '?name', got '" + e.atom + "'"
                                : "expected a name, got the variable '" + e.atom + "'");
     pending.push_back(e.atom);
@@ -188,9 +191,12 @@ Result<Literal> ParseAtom(const SchemaContext& ctx, const SExpr& e, bool positiv
     if (it == ctx.domain.predicates.end())
       return ErrorAt(ctx.file, e.list[0], "unknown predicate '" + lit.predicate + "'");
     if (it->second != e.list.size() - 1)
-      return ErrorAt(ctx.file, e,
-                     fmt::format("predicate '{}' takes {} argument(s), got {}", lit.predicate,
-                                 it->second, e.list.size() - 1));
+      return ErrorAt(ctx.file,
+                     e,
+                     fmt::format("predicate '{}' takes {} argument(s), got {}",
+                                 lit.predicate,
+                                 it->second,
+                                 e.list.size() - 1));
   }
   for (std::size_t i = 1; i < e.list.size(); ++i) {
     CURIO_RETURN_IF_ERROR(CheckTerm(ctx, e.list[i]));
@@ -247,8 +253,12 @@ Status ParseEffect(const SchemaContext& ctx, const SExpr& e, ActionSchema& a) {
     if (it == ctx.domain.functions.end())
       return ErrorAt(ctx.file, v.list[0], "unknown function '" + v.list[0].atom + "'");
     if (it->second != v.list.size() - 1)
-      return ErrorAt(ctx.file, v, fmt::format("function '{}' takes {} argument(s), got {}",
-                                              it->first, it->second, v.list.size() - 1));
+      return ErrorAt(ctx.file,
+                     v,
+                     fmt::format("function '{}' takes {} argument(s), got {}",
+                                 it->first,
+                                 it->second,
+                                 v.list.size() - 1));
     if (!a.cost_function.empty())
       return ErrorAt(ctx.file, v, "at most one cost function per action");
     a.cost_function = v.list[0].atom;
@@ -284,7 +294,8 @@ Result<ActionSchema> ParseAction(const std::string& file, const Domain& domain, 
   for (std::size_t i = 2; i < e.list.size(); i += 2) {
     const SExpr& key = e.list[i];
     if (!key.is_atom || i + 1 >= e.list.size())
-      return ErrorAt(file, key, "expected ':parameters', ':precondition' or ':effect' with a value");
+      return ErrorAt(
+          file, key, "expected ':parameters', ':precondition' or ':effect' with a value");
     const SExpr& val = e.list[i + 1];
     if (key.atom == ":parameters") {
       if (val.is_atom) return ErrorAt(file, val, "':parameters' expects a list");
@@ -307,11 +318,13 @@ Result<ActionSchema> ParseAction(const std::string& file, const Domain& domain, 
   return a;
 }
 
-Status ExpectDefine(const std::string& file, const SExpr& doc, std::string_view kind,
+Status ExpectDefine(const std::string& file,
+                    const SExpr& doc,
+                    std::string_view kind,
                     std::string& name) {
   if (doc.is_atom || doc.list.size() < 2 || !IsKeyword(doc.list[0], "define") ||
-      doc.list[1].is_atom || doc.list[1].list.size() != 2 || !IsKeyword(doc.list[1].list[0], kind) ||
-      !doc.list[1].list[1].is_atom)
+      doc.list[1].is_atom || doc.list[1].list.size() != 2 ||
+      !IsKeyword(doc.list[1].list[0], kind) || !doc.list[1].list[1].is_atom)
     return ErrorAt(file, doc, fmt::format("expected '(define ({} name) ...)'", kind));
   name = doc.list[1].list[1].atom;
   return Status::Ok();
@@ -354,14 +367,14 @@ Result<Domain> ParseDomain(std::string_view text, const std::string& file) {
   for (std::size_t i = 2; i < doc.list.size(); ++i) {
     const SExpr& sec = doc.list[i];
     if (sec.is_atom || sec.list.empty() || !sec.list[0].is_atom)
-      return ErrorAt(file, sec, "expected a section such as '(:predicates ...)', got " +
-                                    Describe(sec));
+      return ErrorAt(
+          file, sec, "expected a section such as '(:predicates ...)', got " + Describe(sec));
     const std::string& key = sec.list[0].atom;
     if (key == ":requirements") {
       for (std::size_t j = 1; j < sec.list.size(); ++j) {
         const SExpr& r = sec.list[j];
-        static const std::set<std::string> kOk = {":strips", ":typing", ":action-costs",
-                                                  ":negative-preconditions", ":equality"};
+        static const std::set<std::string> kOk = {
+            ":strips", ":typing", ":action-costs", ":negative-preconditions", ":equality"};
         if (!r.is_atom || !kOk.contains(r.atom))
           return Unsupported("requirement " + Describe(r) + " is not supported",
                              Location{file, r.line, r.column, ""});
@@ -415,8 +428,7 @@ Result<Domain> LoadDomain(const std::string& path) {
   return ParseDomain(text, path);
 }
 
-Result<Problem> ParseProblem(std::string_view text, const std::string& file,
-                             const Domain& domain) {
+Result<Problem> ParseProblem(std::string_view text, const std::string& file, const Domain& domain) {
   Reader reader(text, file);
   CURIO_ASSIGN_OR_RETURN(SExpr doc, reader.ReadDocument());
   Problem p;
@@ -489,8 +501,7 @@ Result<Problem> ParseProblem(std::string_view text, const std::string& file,
 
 // ---------------------------------------------------------------------------------------------
 Status GroundOptions::Validate() const {
-  if (max_actions < 1)
-    return InvalidArgument("GroundOptions::max_actions = 0; must be >= 1");
+  if (max_actions < 1) return InvalidArgument("GroundOptions::max_actions = 0; must be >= 1");
   return Status::Ok();
 }
 
@@ -500,7 +511,8 @@ Status PlannerOptions::Validate() const {
   return Status::Ok();
 }
 
-Result<GroundTask> Ground(const Domain& domain, const Problem& problem,
+Result<GroundTask> Ground(const Domain& domain,
+                          const Problem& problem,
                           const GroundOptions& options) {
   CURIO_RETURN_IF_ERROR(options.Validate());
   std::vector<TypedName> objects = domain.constants;
@@ -684,7 +696,10 @@ double HMax(const GroundTask& task, const Bits& s, std::vector<double>& cost) {
 
 std::string Plan::Summary() const {
   std::string s = fmt::format("plan of {} step(s), cost {:g} ({} expanded, {} generated)",
-                              steps.size(), cost, expanded, generated);
+                              steps.size(),
+                              cost,
+                              expanded,
+                              generated);
   for (const auto& a : steps) s += "\n  " + a.ToString();
   return s;
 }
@@ -773,15 +788,19 @@ Result<std::vector<std::size_t>> Simulate(const GroundTask& task,
       if (f >= task.facts.size())
         return InvalidArgument(fmt::format("step {} {} is not of this task", i + 1, a.ToString()));
       if (!Test(s, f))
-        return InvalidArgument(fmt::format("step {} {} is not applicable: {} is false", i + 1,
-                                           a.ToString(), task.facts[f].ToString()));
+        return InvalidArgument(fmt::format("step {} {} is not applicable: {} is false",
+                                           i + 1,
+                                           a.ToString(),
+                                           task.facts[f].ToString()));
     }
     for (std::size_t f : a.pre_neg) {
       if (f >= task.facts.size())
         return InvalidArgument(fmt::format("step {} {} is not of this task", i + 1, a.ToString()));
       if (Test(s, f))
-        return InvalidArgument(fmt::format("step {} {} is not applicable: {} is true", i + 1,
-                                           a.ToString(), task.facts[f].ToString()));
+        return InvalidArgument(fmt::format("step {} {} is not applicable: {} is true",
+                                           i + 1,
+                                           a.ToString(),
+                                           task.facts[f].ToString()));
     }
     for (std::size_t f : a.add)
       if (f >= task.facts.size())

@@ -46,21 +46,16 @@ bool IsSpeechAct(ActionKind kind) {
     case ActionKind::kAskIfValue:
     case ActionKind::kAskIfPoint:
     case ActionKind::kAcknowledge:
-    case ActionKind::kSay:
-      return true;
-    default:
-      return false;
+    case ActionKind::kSay: return true;
+    default: return false;
   }
 }
 
 std::string_view OutcomeName(ActionOutcome outcome) {
   switch (outcome) {
-    case ActionOutcome::kSucceeded:
-      return "succeeded";
-    case ActionOutcome::kFailed:
-      return "failed";
-    case ActionOutcome::kNotReported:
-      return "not_reported";
+    case ActionOutcome::kSucceeded: return "succeeded";
+    case ActionOutcome::kFailed: return "failed";
+    case ActionOutcome::kNotReported: return "not_reported";
   }
   return "unknown";
 }

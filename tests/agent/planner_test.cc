@@ -64,7 +64,8 @@ TEST(agent_Planner, ReportsUnreachableGoal) {
       "(define (problem p) (:domain gripper) (:objects a b - room b1 - ball)"
       " (:init (at-robby a) (free) (= (move-cost a b) 1) (= (move-cost b a) 1))"
       " (:goal (carry b1)))",
-      "p.pddl", *domain);
+      "p.pddl",
+      *domain);
   ASSERT_TRUE(problem.ok()) << problem.error();
   auto plan = Solve(*domain, *problem);
   ASSERT_FALSE(plan.ok());
@@ -77,7 +78,8 @@ TEST(agent_Planner, MissingCostValueIsNamed) {
   auto problem = ParseProblem(
       "(define (problem p) (:domain gripper) (:objects a b - room)"
       " (:init (at-robby a) (free)) (:goal (at-robby b)))",
-      "p.pddl", *domain);
+      "p.pddl",
+      *domain);
   ASSERT_TRUE(problem.ok());
   auto task = Ground(*domain, *problem);
   ASSERT_FALSE(task.ok());
@@ -105,11 +107,15 @@ GroundTask MakeRandomTask(Rng& rng, std::size_t n_facts, std::size_t n_actions) 
     ga.name = "a" + std::to_string(a);
     for (std::size_t f = 0; f < n_facts; ++f) {
       const double u = rng.Uniform();
-      if (u < 0.2) ga.pre_pos.push_back(f);
-      else if (u < 0.28) ga.pre_neg.push_back(f);
+      if (u < 0.2)
+        ga.pre_pos.push_back(f);
+      else if (u < 0.28)
+        ga.pre_neg.push_back(f);
       const double v = rng.Uniform();
-      if (v < 0.25) ga.add.push_back(f);
-      else if (v < 0.4) ga.del.push_back(f);
+      if (v < 0.25)
+        ga.add.push_back(f);
+      else if (v < 0.4)
+        ga.del.push_back(f);
     }
     ga.cost = static_cast<double>(rng.UniformInt(std::int64_t{0}, std::int64_t{5}));
     t.actions.push_back(ga);
@@ -118,8 +124,10 @@ GroundTask MakeRandomTask(Rng& rng, std::size_t n_facts, std::size_t n_actions) 
     if (rng.Bernoulli(0.3)) t.init.push_back(f);
   for (std::size_t f = 0; f < n_facts; ++f) {
     const double u = rng.Uniform();
-    if (u < 0.3) t.goal_pos.push_back(f);
-    else if (u < 0.4) t.goal_neg.push_back(f);
+    if (u < 0.3)
+      t.goal_pos.push_back(f);
+    else if (u < 0.4)
+      t.goal_neg.push_back(f);
   }
   return t;
 }
@@ -167,8 +175,8 @@ TEST(agent_Planner, MatchesExhaustiveSearchOnRandomTasks) {
   Rng rng(20260613);
   int solved = 0, unsolvable = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    GroundTask task = MakeRandomTask(rng, 3 + static_cast<std::size_t>(trial % 5),
-                                     4 + static_cast<std::size_t>(trial % 7));
+    GroundTask task = MakeRandomTask(
+        rng, 3 + static_cast<std::size_t>(trial % 5), 4 + static_cast<std::size_t>(trial % 7));
     const double truth = ExhaustiveOptimalCost(task);
     for (Heuristic h : {Heuristic::kHMax, Heuristic::kBlind}) {
       PlannerOptions options;

@@ -27,7 +27,7 @@ namespace curio::agent {
 
 /// A literal of a schema: predicate name with argument terms (variables start with '?').
 struct Literal {
-  std::string predicate;           // "=" for equality
+  std::string predicate;  // "=" for equality
   std::vector<std::string> args;
   bool positive = true;
 };
@@ -43,8 +43,8 @@ struct ActionSchema {
   std::vector<Literal> precondition;
   std::vector<Literal> add;
   std::vector<Literal> del;
-  double cost = 0.0;                  // constant part of (increase (total-cost) ...)
-  std::string cost_function;          // or a function whose value comes from the problem
+  double cost = 0.0;          // constant part of (increase (total-cost) ...)
+  std::string cost_function;  // or a function whose value comes from the problem
   std::vector<std::string> cost_args;
 };
 
@@ -52,8 +52,8 @@ struct Domain {
   std::string name;
   std::map<std::string, std::string> type_parent;  // type -> parent ("object" is the root)
   std::vector<TypedName> constants;
-  std::map<std::string, std::size_t> predicates;   // name -> arity
-  std::map<std::string, std::size_t> functions;    // name -> arity
+  std::map<std::string, std::size_t> predicates;  // name -> arity
+  std::map<std::string, std::size_t> functions;   // name -> arity
   std::vector<ActionSchema> actions;
   /// True when `type` is `ancestor` or derives from it.
   bool IsA(const std::string& type, const std::string& ancestor) const;
@@ -110,7 +110,8 @@ struct GroundOptions {
 
 /// Grounds every schema over the typed objects; bindings whose static preconditions (predicates
 /// no action changes) or equalities fail in the initial state are dropped.
-Result<GroundTask> Ground(const Domain& domain, const Problem& problem,
+Result<GroundTask> Ground(const Domain& domain,
+                          const Problem& problem,
                           const GroundOptions& options = {});
 
 enum class Heuristic : std::uint8_t { kHMax, kBlind };
@@ -134,7 +135,8 @@ struct Plan {
 Result<Plan> FindPlan(const GroundTask& task, const PlannerOptions& options = {});
 
 /// Parses, grounds and plans in one call.
-Result<Plan> Solve(const Domain& domain, const Problem& problem,
+Result<Plan> Solve(const Domain& domain,
+                   const Problem& problem,
                    const PlannerOptions& options = {});
 
 /// Applies a plan to the initial state; InvalidArgument naming the first inapplicable step.

@@ -71,9 +71,10 @@ struct Point3 {
 
 /// One action for the world to carry out. Which fields are used depends on `kind`:
 ///   attend, point, askIf*: object (+ position: where the agent believes it is);
-///   askThisOpen: object, concept_name; askThisPolar / askIfValue / answerValue: object, concept_name, value;
-///   askForObject: concept_name, value; update / unlearn: object, concept_name, value;
-///   lookAround: view; every speech act: utterance (the realised text, e.g. "Is this red?").
+///   askThisOpen: object, concept_name; askThisPolar / askIfValue / answerValue: object,
+///   concept_name, value; askForObject: concept_name, value; update / unlearn: object,
+///   concept_name, value; lookAround: view; every speech act: utterance (the realised text, e.g.
+///   "Is this red?").
 /// For answerValue, `certainty` is "certain" | "belief" | "unknown" (SYSTEM.md certainty levels)
 /// and `value` is empty when the robot does not know.
 struct RobotAction {
@@ -81,7 +82,7 @@ struct RobotAction {
   std::string object;
   Point3 position;
   std::string concept_name;  // "colour" | "shape" | "type"
-  std::string value;    // a concept value, e.g. "red", "compact", "milk box"
+  std::string value;         // a concept value, e.g. "red", "compact", "milk box"
   std::string certainty;
   ViewDirection view;
   std::string utterance;
@@ -101,13 +102,13 @@ struct ActionResult {
 
 /// An RGB-D frame from the robot's camera (open loop from a recording, or rendered).
 struct RgbdFrame {
-  std::int64_t index = 0;            // frame number in the recording
+  std::int64_t index = 0;  // frame number in the recording
   int width = 0;
   int height = 0;
-  std::vector<std::uint8_t> rgb;     // width*height*3, row-major, R G B
-  std::vector<float> depth;          // width*height metres; 0 = no reading
+  std::vector<std::uint8_t> rgb;                  // width*height*3, row-major, R G B
+  std::vector<float> depth;                       // width*height metres; 0 = no reading
   double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // pinhole intrinsics of the depth-aligned image
-  ViewDirection view;                // camera direction when the frame was taken
+  ViewDirection view;                             // camera direction when the frame was taken
 };
 
 /// An object as perception reports it (a proto-object with features), when the world extracts
@@ -154,8 +155,9 @@ class World {
   virtual double Now() const = 0;
 
   /// Advances the clock to the next observation (next frame, tutor line or simulator tick) and
-  /// returns what arrived since the previous call. Once Finished(), returns FailedPrecondition. A malformed record in a recording is an InvalidData with its location;
-  /// the caller may skip it (the next call continues after it).
+  /// returns what arrived since the previous call. Once Finished(), returns FailedPrecondition. A
+  /// malformed record in a recording is an InvalidData with its location; the caller may skip it
+  /// (the next call continues after it).
   virtual Result<Observation> Observe() = 0;
 
   /// Carries out `action`, advancing the clock by its duration. In open loop the action is only

@@ -1,0 +1,187 @@
+// SPDX-License-Identifier: MIT
+// The drive hierarchy as an attention filter, goal ranking by gain / cost, queued interaction and
+// the motive lifecycle.
+#include "curio/agent/motivation.h"
+
+#include <gtest/gtest.h>
+
+namespace curio::agent {
+namespace {
+
+ObjectState Visible(const std::string& id, bool analysed) {
+  ObjectState o;
+  o.id = id;
+  o.visible = true;
+  o.analysed = analysed;
+  return o;
+}
+
+Result<double> UnitCost(const Motive&) { return 1.0; }
+
+TEST(agent_Motivation, TableOneDrives) {
+  EXPECT_EQ(DriveOf(MotiveKind::kAnswerQuestion), Drive::kInteraction);
+  EXPECT_EQ(DriveOf(MotiveKind::kTutorDrivenLearning), Drive::kInteraction);
+  EXPECT_EQ(DriveOf(MotiveKind::kAnalyseProtoObject), Drive::kExtrospection);
+  EXPECT_EQ(DriveOf(MotiveKind::kLearnObjectFeature), Drive::kExtrospection);
+  EXPECT_EQ(DriveOf(MotiveKind::kExploreScene), Drive::kExtrospection);
+  EXPECT_EQ(DriveOf(MotiveKind::kNonSituatedLearning), Drive::kIntrospection);
+}
+
+TEST(agent_Motivation, HigherDriveSuppressesLower) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", false)};
+  b.questions.push_back(TutorQuestion{"q1", 0.0, 20, "colour", "", {{"o1", 1.0}}, "", {}});
+  MotiveManager mm;
+  mm.Update(GenerateMotives(b, {}), 0.0);
+  Motive* m = mm.Select(UnitCost, 0.0);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kind, MotiveKind::kAnswerQuestion);
+  for (const auto& x : mm.motives())
+    if (x.kind == MotiveKind::kAnalyseProtoObject) {
+      EXPECT_EQ(x.status, MotiveStatus::kUnsurfaced);
+    }
+}
+
+TEST(agent_Motivation, ActiveExtrospectionIsSuspendedByInteraction) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", false)};
+  MotiveManager mm;
+  mm.Update(GenerateMotives(b, {}), 0.0);
+  Motive* m = mm.Select(UnitCost, 0.0);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kind, MotiveKind::kAnalyseProtoObject);
+  const auto attend_id = m->id;
+  b.questions.push_back(TutorQuestion{"q1", 1.0, 20, "colour", "", {{"o1", 1.0}}, "", {}});
+  mm.Update(GenerateMotives(b, {}), 1.0);
+  m = mm.Select(UnitCost, 1.0);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kind, MotiveKind::kAnswerQuestion);
+  EXPECT_EQ(mm.Find(attend_id)->status, MotiveStatus::kUnsurfaced);
+  // The question answered, the attention motive comes back.
+  mm.Complete(m->id, 2.0);
+  b.questions.clear();
+  mm.Update(GenerateMotives(b, {}), 2.0);
+  m = mm.Select(UnitCost, 2.0);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->id, attend_id);
+}
+
+TEST(agent_Motivation, InteractionDuringInteractionIsQueuedNotLost) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", true)};
+  b.questions.push_back(TutorQuestion{"q1", 0.0, 20, "colour", "", {{"o1", 1.0}}, "", {}});
+  MotiveManager mm;
+  mm.Update(GenerateMotives(b, {}), 0.0);
+  Motive* first = mm.Select(UnitCost, 0.0);
+  ASSERT_NE(first, nullptr);
+  const auto q1 = first->id;
+  b.questions.push_back(TutorQuestion{"q2", 0.5, 22, "shape", "", {{"o1", 1.0}}, "", {}});
+  b.questions.push_back(TutorQuestion{"q3", 0.6, 26, "type", "", {{"o1", 1.0}}, "", {}});
+  mm.Update(GenerateMotives(b, {}), 0.6);
+  // q1 stays active although q2 and q3 arrived; they wait, surfaced.
+  EXPECT_EQ(mm.Select(UnitCost, 0.6)->id, q1);
+  std::size_t waiting = 0;
+  for (const auto& x : mm.motives())
+    if (x.kind == MotiveKind::kAnswerQuestion && x.id != q1) {  // NOLINT
+      EXPECT_NE(x.status, MotiveStatus::kCompleted);
+      ++waiting;
+    }
+  EXPECT_EQ(waiting, 2U);
+  // First come, first served even when a later one would be cheaper.
+  mm.Complete(q1, 1.0);
+  b.questions.erase(b.questions.begin());
+  mm.Update(GenerateMotives(b, {}), 1.0);
+  auto cost = [](const Motive& m) -> Result<double> { return m.question == "q3" ? 1.0 : 9.0; };
+  EXPECT_EQ(mm.Select(cost, 1.0)->question, "q2");
+}
+
+TEST(agent_Motivation, RanksByGainOverCost) {
+  AgentBeliefs b;
+  ObjectState o = Visible("o1", true);
+  o.features["colour"] = {0.1};
+  o.features["shape"] = {0.2};
+  o.recognition["colour"].gain = 0.9;
+  o.recognition["shape"].gain = 0.3;
+  b.objects = {o};
+  MotiveManager mm;
+  mm.Update(GenerateMotives(b, {}), 0.0);
+  // colour: 0.9 / 12 = 0.075; shape: 0.3 / 2 = 0.15 -> shape wins on gain per cost.
+  auto cost = [](const Motive& m) -> Result<double> {
+    return m.concept_name == "colour" ? 12.0 : 2.0;
+  };
+  Motive* m = mm.Select(cost, 0.0);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->concept_name, "shape");
+  EXPECT_DOUBLE_EQ(m->rank, 0.15);
+}
+
+TEST(agent_Motivation, ImpossibleWhenNoPlan) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", false)};
+  MotiveManager mm;
+  mm.Update(GenerateMotives(b, {}), 0.0);
+  auto none = [](const Motive&) -> Result<double> { return FailedPrecondition("no plan"); };
+  EXPECT_EQ(mm.Select(none, 0.0), nullptr);
+  EXPECT_EQ(mm.Count(MotiveStatus::kImpossible), 1U);
+  // Not regenerated under the same key.
+  mm.Update(GenerateMotives(b, {}), 1.0);
+  EXPECT_EQ(mm.motives().size(), 1U);
+}
+
+TEST(agent_Motivation, FailureRetriesThenGivesUp) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", false)};
+  MotivationOptions o;
+  o.max_tries = 2;
+  MotiveManager mm(o);
+  mm.Update(GenerateMotives(b, o), 0.0);
+  Motive* m = mm.Select(UnitCost, 0.0);
+  const auto id = m->id;
+  mm.Fail(id, 1.0);
+  EXPECT_EQ(mm.Find(id)->status, MotiveStatus::kSurfaced);
+  ASSERT_EQ(mm.Select(UnitCost, 1.0)->id, id);
+  mm.Fail(id, 2.0);
+  EXPECT_EQ(mm.Find(id)->status, MotiveStatus::kImpossible);
+}
+
+TEST(agent_Motivation, ExplorationAfterInactivityThenIntrospection) {
+  AgentBeliefs b;
+  b.unviewed = {{0.6, 0.6}};
+  b.models = {{"colour", "green", 0.7}, {"colour", "red", 0.2}};
+  MotivationOptions o;
+  o.exploration_window = 2.0;
+  b.now = 1.0;
+  EXPECT_TRUE(GenerateExplorationMotives(b, o).empty());  // not idle long enough
+  b.now = 2.5;
+  ASSERT_EQ(GenerateExplorationMotives(b, o).size(), 1U);
+  EXPECT_TRUE(GenerateNonSituatedMotives(b, o).empty());  // scene not explored yet
+  b.unviewed.clear();
+  EXPECT_TRUE(GenerateExplorationMotives(b, o).empty());
+  auto ns = GenerateNonSituatedMotives(b, o);
+  ASSERT_EQ(ns.size(), 1U);
+  EXPECT_EQ(ns[0].value, "green");  // the weakest model
+  // An unanalysed object suppresses introspection through the filter.
+  b.objects = {Visible("o1", false)};
+  MotiveManager mm(o);
+  mm.Update(GenerateMotives(b, o), b.now);
+  EXPECT_EQ(mm.Select(UnitCost, b.now)->kind, MotiveKind::kAnalyseProtoObject);
+}
+
+TEST(agent_Motivation, SatisfiedMotivesComplete) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", false)};
+  MotiveManager mm;
+  mm.Update(GenerateMotives(b, {}), 0.0);
+  b.objects[0].analysed = true;
+  mm.Update(GenerateAttentionMotives(b, {}), 1.0);
+  EXPECT_EQ(mm.motives()[0].status, MotiveStatus::kCompleted);
+}
+
+TEST(agent_Motivation, OptionsValidate) {
+  MotivationOptions o;
+  o.max_tries = 0;
+  EXPECT_EQ(o.Validate().message(), "MotivationOptions::max_tries = 0; must be >= 1");
+}
+
+}  // namespace
+}  // namespace curio::agent
