@@ -61,7 +61,8 @@ struct Proof {
   std::vector<Assumption> assumed;         // sorted by literal text
   std::vector<OpenAssertion> open_assertions;
   std::vector<Literal> proved;             // literals proved from facts
-  std::vector<std::pair<Term, Term>> equalities;  // term = representative, for bound variables
+  std::vector<std::pair<Term, Term>> equalities;  // observation variable = its value
+  std::vector<std::pair<Term, Term>> inequalities; // constraints the proof must keep
   std::vector<ProofNode> nodes;            // observations first, in input order
   bool partial() const { return !open_assertions.empty(); }
 };
@@ -135,10 +136,10 @@ class AssertionSolver {
 ///  - Verify: the assertion becomes a fact; every stored proof holding an assertion that unifies
 ///    with it is continued (the hole closes, its cost is refunded, the bindings are applied);
 ///    proofs whose constraints contradict the bindings are dropped.
-///  - Falsify: the literal becomes a negative fact; every stored proof whose open assertion or
-///    assumption is that literal (or has it as an instance under the proof's bindings... exactly
-///    equal after bindings) is dropped and the next best is the answer. If none is left the
-///    problem is re-abduced with the negative facts as constraints.
+///  - Falsify: a ground literal becomes a negative fact; every stored proof that asserts, assumes
+///    or proves exactly that literal is dropped and the next best is the answer; a non-ground
+///    pattern drops the proofs whose open assertion is an instance of it. When no proof is left
+///    the problem is re-abduced with the negative facts as constraints.
 class ContinualAbducer {
  public:
   ContinualAbducer(AbductionOptions options, KnowledgeBase kb, Problem problem);

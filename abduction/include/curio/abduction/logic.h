@@ -33,7 +33,8 @@ struct Term {
   /// Native syntax: `X`, `coke_can`, `belief(robot, type(O, coke_can))`.
   std::string ToString() const;
   friend bool operator==(const Term&, const Term&) = default;
-  friend auto operator<=>(const Term&, const Term&) = default;
+  /// Total order (kind, name, args), for sorting.
+  friend bool operator<(const Term& a, const Term& b);
   friend std::ostream& operator<<(std::ostream& os, const Term& t) { return os << t.ToString(); }
 };
 
@@ -54,7 +55,7 @@ struct Literal {
   /// Native syntax: `p(X, a)`, `X != Y`.
   std::string ToString() const;
   friend bool operator==(const Literal&, const Literal&) = default;
-  friend auto operator<=>(const Literal&, const Literal&) = default;
+  friend bool operator<(const Literal& a, const Literal& b);
   friend std::ostream& operator<<(std::ostream& os, const Literal& l) {
     return os << l.ToString();
   }
@@ -113,6 +114,9 @@ struct Problem {
   std::string name;
   std::vector<Observation> observations;
   std::vector<Literal> facts;
+  /// Ground literals known to be false (falsified assertions): no proof may contain a literal
+  /// equal to one of them under its final substitution.
+  std::vector<Literal> negative_facts;
   Location where;
 };
 

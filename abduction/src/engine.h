@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Private search engine of curio::abduction: a compiled KB, the mutable proof state with an undo
+// trail, and the depth-first branch and bound (see abduce.cc for the semantics).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "curio/abduction/abduce.h"
+#include "curio/core/timer.h"
+
+namespace curio::abduction::internal {
+
+inline constexpr int kNone = -1;
+
+struct CTerm {
+  Term::Kind kind = Term::Kind::kConstant;
+  int sym = kNone;  // constant / functor symbol
+  int var = kNone;  // rule-variable index (kVariable)
+  std::vector<CTerm> args;
+};
+
+struct CLit {
+  int pred = kNone;  // predicate/arity id; kNone for built-ins
+  bool eq = false;
+  bool neq = false;
+  std::vector<CTerm> args;
+};
+
+struct CAnte {
+  CLit lit;
+  Mode mode = Mode::kAssume;
+  double weight = 0.0;
+  std::optional<double> fixed_cost;
+};
+
+struct CRule {
+  std::string name;
+  CLit head;
+  std::vector<CAnte> body;
+  int num_vars = 0;
+};
+
+/// The KB and one problem, interned: predicates are "name/arity" ids, symbols are ids.
+struct Compiled {
+  std::vector<std::string> pred_names;  // "name" (arity in pred_arity)
+  std::vector<int> pred_arity;
+  std::vector<std::string> symbols;
+  std::unordered_map<std::string, int> pred_ids;
+  std::unordered_map<std::string, int> symbol_ids;
+  std::vector<CRule> rules;
+  std::vector<std::vector<int>> rules_by_pred;
+  std::vector<CLit> facts;
+  std::vector<std::vector<int>> facts_by_pred;
+  std::vector<CLit> negative;
+  // Observations: literals over observation variables (indices into obs_var_names).
+  std::vector<CLit> obs;
+  std::vector<double> obs_cost;
+  std::vector<std::string> obs_var_names;
+  // Bound tables, indexed [pred][remaining depth].
+  int max_depth = 0;
+  int words = 1;                                     // bitset words per predicate set
+  std::vector<std::vector<std::uint64_t>> reach;     // [pred*(D+1)+r] -> bitset of preds
+  std::vector<std::vector<double>> lbw;              // lower-bound multiplier
+  int PredCount() const { return static_cast<int>(pred_names.size()); }
+};
+
+/// Compiles `kb` + `problem` (KB facts and problem facts together). Errors: arity clashes between
+/// the problem and the KB, unsupported head equalities.
+Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int max_depth);
+
+enum class Fate : std::uint8_t { kOpen, kAssumed, kProved, kBackchained, kFactored, kAsserted };
+
+struct Cell {
+  Term::Kind kind = Term::Kind::kVariable;
+  int sym = kNone;    // constant/functor symbol; for variables: observation variable index or kNone
+  int first = 0;      // compound: first argument in cell_args
+  int n = 0;
+};
+
+struct Goal {
+  int pred = kNone;
+  int first = 0;  // arguments in lit_args
+  int n = 0;
+  double cost = 0.0;
+  int depth = 0;
+  Mode mode = Mode::kAssume;
+  Fate fate = Fate::kOpen;
+  int parent = kNone;
+  int group = kNone;  // root goal of the factoring group (itself when a root)
+  int rule = kNone;   // backchained: compiled rule index
+  int fact = kNone;   // proved: fact index
+  // Root-only fields.
+  double gmin = 0.0;      // minimum cost of the group's assumed members (or the hole cost)
+  bool explained = false; // a member is proved or backchained: the group pays 0
+  int explainer = kNone;  // the member that explains it
+};
+
+enum class ChoiceKind : std::uint8_t { kFact, kJoin, kJoinBackchain, kBackchain, kAssume, kAssert };
+
+struct Choice {
+  ChoiceKind kind = ChoiceKind::kAssume;
+  int target = kNone;  // fact index or group root
+  int rule = kNone;
+  double f = 0.0;
+};
+
+/// Mutable partial proof with an undo trail: union-find without path compression, so undoing a
+/// binding is resetting one parent pointer.
+class State {
+ public:
+  State(const Compiled& c, double assertion_cost) : c_(c), assertion_cost_(assertion_cost) {}
+
+  struct Mark {
+    std::size_t cells, cell_args, lit_args, goals, neq, uf_trail, mods;
+    int next;
+    double g;
+  };
+  Mark Save() const {
+    return {cells_.size(), cell_args_.size(), lit_args_.size(), goals_.size(), neq_.size(),
+            uf_trail_.size(), mods_.size(), next_, g_};
+  }
+  void Undo(const Mark& m);
+
+  /// Adds the observations; false when their built-ins are inconsistent.
+  bool Init();
+  bool Complete() const { return next_ == static_cast<int>(goals_.size()); }
+  int next() const { return next_; }
+  double g() const { return g_; }
+  const std::vector<Goal>& goals() const { return goals_; }
+
+  /// The decisions available for goal next().
+  void Choices(const AbductionOptions& o, std::vector<Choice>& out) const;
+  /// Applies `ch` to goal next() and advances; false when inconsistent (then Undo the mark).
+  bool Apply(const AbductionOptions& o, const Choice& ch);
+  /// Admissible lower bound on the cost of every completion of this state.
+  double LowerBound() const;
+  /// True when a ground literal of the proof equals a negative fact.
+  bool ViolatesNegative() const;
+  Proof Extract(const AbductionOptions& o) const;
+  /// Canonical text of the decisions, to tell k-best proofs apart.
+  std::string Signature() const;
+
+ private:
+  int NewCell(Term::Kind kind, int sym, int first, int n);
+  int Materialise(const CTerm& t, std::vector<int>& vars);
+  int Find(int c) const {
+    while (uf_[static_cast<std::size_t>(c)] != c) c = uf_[static_cast<std::size_t>(c)];
+    return c;
+  }
+  bool Occurs(int var, int t) const;
+  bool Unify(int a, int b);
+  bool Equal(int a, int b) const;
+  bool NeqHolds() const;
+  bool UnifyGoalWith(const Goal& g, const CLit& lit, std::vector<int>& vars);
+  bool UnifyGoals(const Goal& a, const Goal& b);
+  bool Backchain(int gi, int rule);
+  /// True when goal `gi` joining group `root` would make an explanation circular.
+  bool CreatesCycle(int gi, int root) const;
+  void Modify(int gi);  // records goals_[gi] before a change
+  void SetPay(int root, double gmin, bool explained, int explainer);
+  Term Resolve(int c) const;
+  Literal ResolveGoal(const Goal& g) const;
+  bool GroundEquals(int cell, const CTerm& t) const;
+
+  const Compiled& c_;
+  double assertion_cost_;
+  std::vector<Cell> cells_;
+  std::vector<int> cell_args_;
+  std::vector<int> uf_;
+  std::vector<int> uf_trail_;
+  std::vector<int> lit_args_;
+  std::vector<Goal> goals_;
+  std::vector<std::pair<int, int>> neq_;
+  std::vector<std::pair<int, Goal>> mods_;
+  int next_ = 0;
+  double g_ = 0.0;
+};
+
+}  // namespace curio::abduction::internal

@@ -1,0 +1,221 @@
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "curio/abduction/abduce.h"
+#include "curio/abduction/format.h"
+#include "curio/core/rng.h"
+#include "test_util.h"
+
+namespace curio::abduction {
+namespace {
+
+using testing::Assumed;
+using testing::Parse;
+using testing::Solve;
+
+TEST(abduction_Search, AssumesObservationsWithoutRules) {
+  Document d = Parse("obs p(a) : 10.\nobs q(b) : 7.\n");
+  AbductionResult r = Solve(d);
+  ASSERT_TRUE(r.summary.usable);
+  EXPECT_TRUE(r.summary.proven_optimal);
+  EXPECT_EQ(r.summary.termination, Termination::kOptimal);
+  EXPECT_DOUBLE_EQ(r.proofs[0].cost, 17.0);
+  EXPECT_EQ(r.proofs[0].assumed.size(), 2u);
+}
+
+TEST(abduction_Search, UnsupportedBackchainCostsMoreThanAssuming) {
+  // Sum of weights 1.2 > 1: explaining a(c) alone by r1 costs 12 > 10 (Hobbs 1993 §4.2).
+  Document d = Parse("r1: p(X), q(X) -> a(X).\nobs a(c) : 10.\n");
+  AbductionResult r = Solve(d);
+  ASSERT_TRUE(r.summary.usable);
+  EXPECT_DOUBLE_EQ(r.proofs[0].cost, 10.0);
+  EXPECT_EQ(r.proofs[0].nodes[0].fate, ProofNode::Fate::kAssumed);
+}
+
+TEST(abduction_Search, FactoringSharedAntecedentIsTheCheaperExplanation) {
+  // Assuming both: 20. Backchaining both and factoring p(c): p 6 + q 6 + s 6 = 18.
+  Document d = Parse(
+      "r1: p(X)^0.6, q(X)^0.6 -> a(X).\n"
+      "r2: p(Y)^0.6, s(Y)^0.6 -> b(Y).\n"
+      "obs a(c) : 10.\nobs b(c) : 10.\n");
+  AbductionResult r = Solve(d, 1);
+  ASSERT_TRUE(r.summary.usable);
+  EXPECT_TRUE(r.summary.proven_optimal);
+  EXPECT_NEAR(r.proofs[0].cost, 18.0, 1e-9);
+  EXPECT_EQ(Assumed(r.proofs[0]), "p(c)=6.000000 q(c)=6.000000 s(c)=6.000000 ");
+}
+
+TEST(abduction_Search, FactoringKeepsTheCheaperCostAndEquatesVariables) {
+  // Stickel 1991: p(x) $10 and p(y) $5 factor into one literal at $5 by assuming x = y.
+  Document d = Parse("obs p(X) : 10.\nobs p(Y) : 5.\n");
+  AbductionResult r = Solve(d);
+  ASSERT_TRUE(r.summary.usable);
+  EXPECT_DOUBLE_EQ(r.proofs[0].cost, 5.0);
+  ASSERT_EQ(r.proofs[0].equalities.size(), 1u);
+  EXPECT_EQ(r.proofs[0].equalities[0].first.name, "Y");
+  // Distinct constants never unify.
+  Document e = Parse("obs p(a) : 10.\nobs p(b) : 5.\n");
+  EXPECT_DOUBLE_EQ(Solve(e).proofs[0].cost, 15.0);
+}
+
+TEST(abduction_Search, InequalityBlocksFactoring) {
+  Document d = Parse("obs p(X) : 10.\nobs p(Y) : 5.\nobs X != Y.\n");
+  AbductionResult r = Solve(d);
+  ASSERT_TRUE(r.summary.usable);
+  EXPECT_DOUBLE_EQ(r.proofs[0].cost, 15.0);
+}
+
+TEST(abduction_Search, ExistentialVariablesBecomeSkolemTermsThatFactor) {
+  // Both observations explained by one shopping event E (existential in both rules).
+  Document d = Parse(
+      "r1: shopping(E)^0.6, go_step(E, G)^0.6 -> going(G).\n"
+      "r2: shopping(E)^0.6, buy_step(E, B)^0.6 -> buying(B).\n"
+      "obs going(g1) : 10.\nobs buying(b1) : 10.\n");
+  AbductionResult r = Solve(d, 1);
+  ASSERT_TRUE(r.summary.usable);
+  EXPECT_NEAR(r.proofs[0].cost, 18.0, 1e-9);
+  bool saw_skolem = false;
+  for (const Assumption& a : r.proofs[0].assumed)
+    if (a.literal.predicate == "shopping") saw_skolem = a.literal.args[0].name.starts_with("_sk");
+  EXPECT_TRUE(saw_skolem) << Assumed(r.proofs[0]);
+}
+
+TEST(abduction_Search, ProveModeNeedsAFact) {
+  Document d = Parse(
+      "r1: visible(O)?, ref(O)^0.1 -> seen(O).\n"
+      "fact visible(o1).\n"
+      "problem a.\nobs seen(o1) : 10.\n"
+      "problem b.\nobs seen(o2) : 10.\n");
+  AbductionOptions o;
+  Result<AbductionResult> a = Abduce(o, d.kb, d.problems[0]);
+  Result<AbductionResult> b = Abduce(o, d.kb, d.problems[1]);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NEAR(a->proofs[0].cost, 1.0, 1e-9);   // visible proved, ref assumed at 0.1 * 10
+  EXPECT_NEAR(b->proofs[0].cost, 10.0, 1e-9);  // no fact: the rule cannot be used
+}
+
+TEST(abduction_Search, UnsatisfiableConstraintsGiveCleanNoProof) {
+  Document d = Parse("obs p(X) : 10.\nobs X = a.\nobs X != a.\n");
+  AbductionResult r = Solve(d);
+  EXPECT_FALSE(r.summary.usable);
+  EXPECT_EQ(r.summary.termination, Termination::kNoProof);
+  EXPECT_TRUE(r.proofs.empty());
+  EXPECT_FALSE(r.summary.message.empty());
+}
+
+TEST(abduction_Search, CyclicRulesTerminateAtTheDepthLimit) {
+  Document d = Parse("r1: p(X)^0.5 -> q(X).\nr2: q(X)^0.5 -> p(X).\nobs p(a) : 10.\n");
+  for (int depth : {0, 1, 2, 5, 20}) {
+    AbductionResult r = Solve(d, depth);
+    ASSERT_TRUE(r.summary.proven_optimal) << depth;
+    EXPECT_NEAR(r.proofs[0].cost, 10.0 * std::pow(0.5, depth), 1e-9) << depth;
+  }
+}
+
+TEST(abduction_Search, TimeLimitReturnsBestSoFarNotOptimal) {
+  // A wide problem: many observations that could all factor with each other.
+  std::string kb;
+  for (int i = 0; i < 12; ++i) kb += "r" + std::to_string(i) + ": h(E), s" + std::to_string(i % 3) +
+                                     "(E, X) -> o" + std::to_string(i % 4) + "(X).\n";
+  for (int i = 0; i < 40; ++i) kb += "obs o" + std::to_string(i % 4) + "(c" + std::to_string(i) + ").\n";
+  Document d = Parse(kb);
+  AbductionOptions o;
+  o.max_depth = 3;
+  o.time_limit_s = 0.05;
+  Result<AbductionResult> r = Abduce(o, d.kb, d.problems[0]);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LT(r->summary.seconds, 1.0);
+  if (!r->summary.proven_optimal) {
+    EXPECT_EQ(r->summary.termination, Termination::kTimeLimit);
+    EXPECT_LE(r->summary.lower_bound, r->proofs.empty() ? 1e300 : r->proofs[0].cost);
+  }
+}
+
+TEST(abduction_Search, OptionsValidateNamesTheField) {
+  AbductionOptions o;
+  o.k_best = 0;
+  EXPECT_EQ(o.Validate().message(), "AbductionOptions::k_best = 0; must be >= 1");
+  o = {};
+  o.max_depth = -1;
+  EXPECT_EQ(o.Validate().message(), "AbductionOptions::max_depth = -1; must be in [0, 64]");
+}
+
+// ---- Oracle: random small KBs, search vs exhaustive enumeration. ----
+
+std::string RandomKb(Rng& rng, int n_rules, int n_obs) {
+  const char* preds[] = {"p", "q", "r", "s", "t"};
+  const int arity[] = {1, 2, 1, 2, 1};
+  const char* vars[] = {"X", "Y", "Z"};
+  const char* consts[] = {"a", "b"};
+  auto lit = [&](int p, bool obs) {
+    std::string s = std::string(preds[p]) + "(";
+    for (int i = 0; i < arity[p]; ++i) {
+      if (i) s += ", ";
+      const bool use_const = obs ? rng.Uniform() < 0.6 : rng.Uniform() < 0.15;
+      s += use_const ? consts[rng.UniformInt(0, 1)] : vars[rng.UniformInt(0, 2)];
+    }
+    return s + ")";
+  };
+  std::string kb;
+  for (int r = 0; r < n_rules; ++r) {
+    const int n_body = static_cast<int>(rng.UniformInt(1, 2));
+    kb += "r" + std::to_string(r) + ": ";
+    for (int b = 0; b < n_body; ++b) {
+      kb += (b ? ", " : "") + lit(static_cast<int>(rng.UniformInt(0, 4)), false);
+      if (rng.Uniform() < 0.5) kb += "^" + std::to_string(0.2 + 0.1 * static_cast<double>(rng.UniformInt(0, 8)));
+    }
+    kb += " -> " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
+  }
+  if (rng.Uniform() < 0.3) kb += "fact q(a, b).\n";
+  for (int o = 0; o < n_obs; ++o)
+    kb += "obs " + lit(static_cast<int>(rng.UniformInt(0, 4)), true) + " : " +
+          std::to_string(static_cast<int>(rng.UniformInt(2, 12))) + ".\n";
+  return kb;
+}
+
+TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
+  Rng rng(20261213);
+  int compared = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::string text = RandomKb(rng, static_cast<int>(rng.UniformInt(2, 5)),
+                                      static_cast<int>(rng.UniformInt(1, 3)));
+    Result<Document> d = ParseDocument(text, "random.abd", Syntax::kNative);
+    if (!d.ok()) continue;  // random arity clashes are rejected by the parser; fine
+    const int depth = static_cast<int>(rng.UniformInt(0, 3));
+    AbductionOptions o;
+    o.max_depth = depth;
+    o.k_best = 3;
+    Result<std::vector<Proof>> all = EnumerateAllProofs(o, d->kb, d->problems[0], 20'000);
+    if (!all.ok()) continue;  // too many proofs to enumerate
+    Result<AbductionResult> r = Abduce(o, d->kb, d->problems[0]);
+    ASSERT_TRUE(r.ok()) << r.error();
+    ASSERT_EQ(all->empty(), r->proofs.empty()) << text;
+    if (all->empty()) continue;
+    ASSERT_TRUE(r->summary.proven_optimal);
+    EXPECT_NEAR(r->proofs[0].cost, all->front().cost, 1e-9)
+        << "trial " << trial << " depth " << depth << "\n" << text;
+    // k-best: sorted, each a real proof cost, and the i-th no dearer than the i-th distinct
+    // enumerated cost (distinct costs are distinct explanations).
+    std::vector<double> distinct;
+    for (const Proof& p : *all)
+      if (distinct.empty() || p.cost > distinct.back() + 1e-9) distinct.push_back(p.cost);
+    for (std::size_t i = 0; i < r->proofs.size(); ++i) {
+      if (i > 0) {
+        EXPECT_LE(r->proofs[i - 1].cost, r->proofs[i].cost + 1e-12);
+      }
+      bool real = false;
+      for (const Proof& p : *all) real = real || std::abs(p.cost - r->proofs[i].cost) < 1e-9;
+      EXPECT_TRUE(real) << "trial " << trial << " proof " << i;
+      if (i < distinct.size()) {
+        EXPECT_LE(r->proofs[i].cost, distinct[i] + 1e-9) << "trial " << trial;
+      }
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
+
+}  // namespace
+}  // namespace curio::abduction
