@@ -8,10 +8,12 @@ file(READ "${CMAKE_CURRENT_SOURCE_DIR}/data/george.domain" CURIO_GEORGE_DOMAIN)
 configure_file(src/george_domain.cc.in "${CMAKE_CURRENT_BINARY_DIR}/george_domain.cc" @ONLY)
 
 add_library(curio_agent
+  src/checker.cc
   src/george.cc
   src/motivation.cc
   src/planner.cc
   src/policy.cc
+  src/trace.cc
   src/world.cc
   "${CMAKE_CURRENT_BINARY_DIR}/george_domain.cc")
 add_library(curio::agent ALIAS curio_agent)
