@@ -5,7 +5,16 @@ add_library(curio_perception3d
   src/image.cc
   src/pcd_io.cc
   src/image_io.cc
-  src/intrinsics_io.cc)
+  src/intrinsics_io.cc
+  src/grid.cc
+  src/colour.cc
+  src/plane.cc
+  src/soi.cc
+  src/split.cc
+  src/refine.cc
+  src/evaluation.cc
+  src/pipeline.cc
+  src/debug_image.cc)
 add_library(curio::perception3d ALIAS curio_perception3d)
 target_include_directories(curio_perception3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(curio_perception3d

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Private building blocks of the object models (object_model.cc), shared with the self-knowledge
+// code (object_knowledge.cc). Not part of the public API.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+#include "curio/perception3d/object_model.h"
+
+namespace curio::perception3d::internal {
+
+/// Features of one observation in its camera frame.
+struct ViewFeatures {
+  std::vector<Eigen::Vector2f> sift_pixels;
+  std::vector<Eigen::Vector3f> sift_points;
+  std::vector<int> sift_rows;
+  SiftDescriptors sift;
+  std::vector<Eigen::Vector3f> shot_points;
+  ShotDescriptors shot;
+  std::vector<Eigen::Vector3f> surface;
+  std::vector<Rgb8> surface_colors;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+};
+
+struct Match {
+  int query;
+  int train;
+  float distance;
+};
+
+struct RigidFit {
+  bool ok = false;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  // maps `from` points onto `to` points.
+  std::vector<int> inliers;
+  double rms_m = 0.0;
+};
+
+Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options, const ObjectObservation& obs,
+                                     double shot_leaf_m);
+/// Lowe's ratio test on L2 distances (brute force).
+std::vector<Match> MatchSift(const SiftDescriptors& query, const SiftDescriptors& train, double ratio);
+/// Nearest SHOT descriptor (kd-tree) below a squared distance.
+std::vector<Match> MatchShot(const ShotDescriptors& query, const ShotDescriptors& train,
+                             double max_sq_distance);
+/// RANSAC over 3-point samples with Umeyama fits and inlier refits; seeded.
+RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to,
+                     int iterations, double threshold_m, std::uint64_t seed);
+/// The best view's detection of one model in a scene's features.
+Detection DetectOne(const ObjectModelOptions& options, const ObjectModel& model,
+                    const ViewFeatures& scene);
+
+}  // namespace curio::perception3d::internal

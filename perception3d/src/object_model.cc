@@ -1,0 +1,763 @@
+// SPDX-License-Identifier: MIT
+// View-based object models: feature extraction (OpenCV SIFT, PCL SHOT), RANSAC alignment,
+// recognition and bundle adjustment (Ceres). The self-knowledge measures are in
+// object_knowledge.cc and persistence in object_model_io.cc; see object_model.h.
+#include "curio/perception3d/object_model.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <fmt/format.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/features/shot_omp.h>
+#include <pcl/filters/uniform_sampling.h>
+#include <pcl/console/print.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <functional>
+#include <map>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "curio/core/rng.h"
+#include "curio/core/timer.h"
+#include "object_features.h"
+
+namespace curio::perception3d {
+
+double Logistic::operator()(double x) const { return 1.0 / (1.0 + std::exp(-(a * x + b))); }
+
+Eigen::Vector3d ObjectView::ViewDirection() const {
+  Eigen::Vector3d t = model_T_camera.translation();
+  const double n = t.norm();
+  return n > 0.0 ? Eigen::Vector3d(t / n) : Eigen::Vector3d(0.0, 0.0, -1.0);
+}
+
+Status ObjectModelOptions::Validate() const {
+  auto bad = [](const char* field, double v, const char* rule) {
+    return InvalidArgument(fmt::format("ObjectModelOptions::{} = {}; must be {}", field, v, rule));
+  };
+  if (sift_features < 0) return bad("sift_features", sift_features, ">= 0");
+  if (!(sift_ratio > 0.0 && sift_ratio <= 1.0)) return bad("sift_ratio", sift_ratio, "in (0, 1]");
+  if (!(shot_keypoint_m > 0.0)) return bad("shot_keypoint_m", shot_keypoint_m, "> 0");
+  if (!(shot_scene_keypoint_m > 0.0)) return bad("shot_scene_keypoint_m", shot_scene_keypoint_m, "> 0");
+  if (!(shot_radius_m > 0.0)) return bad("shot_radius_m", shot_radius_m, "> 0");
+  if (!(normal_radius_m > 0.0)) return bad("normal_radius_m", normal_radius_m, "> 0");
+  if (!(shot_max_distance > 0.0)) return bad("shot_max_distance", shot_max_distance, "> 0");
+  if (!(surface_leaf_m > 0.0)) return bad("surface_leaf_m", surface_leaf_m, "> 0");
+  if (ransac_iterations < 1) return bad("ransac_iterations", ransac_iterations, ">= 1");
+  if (!(inlier_threshold_m > 0.0)) return bad("inlier_threshold_m", inlier_threshold_m, "> 0");
+  if (min_inliers < 3) return bad("min_inliers", min_inliers, ">= 3");
+  if (ba_max_iterations < 1) return bad("ba_max_iterations", ba_max_iterations, ">= 1");
+  if (calibration_axes < 1) return bad("calibration_axes", calibration_axes, ">= 1");
+  return Status::Ok();
+}
+
+namespace internal {
+namespace {
+
+constexpr int kDefaultWidth = 640;
+constexpr int kDefaultHeight = 480;
+
+using PointT = pcl::PointXYZRGB;
+
+// The observation as a grid: organized clouds are used as they are, unorganized ones (segmented
+// models) are rendered into a virtual image with the given intrinsics.
+OrganizedCloud ToGrid(const ObjectObservation& obs, std::vector<std::uint8_t>& mask) {
+  const OrganizedCloud& c = *obs.cloud;
+  if (c.is_organized()) {
+    mask = obs.mask;
+    if (mask.empty()) {
+      mask.assign(c.size(), 0);
+      for (std::size_t i = 0; i < c.size(); ++i) mask[i] = c.IsValid(i) ? 1 : 0;
+    }
+    return c;
+  }
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<Rgb8> cols;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!c.IsValid(i)) continue;
+    if (!obs.mask.empty() && obs.mask[i] == 0) continue;
+    pts.push_back(c.points[i]);
+    cols.push_back(c.has_color() ? c.colors[i] : Rgb8{128, 128, 128});
+  }
+  const int w = obs.intrinsics.width > 0 ? obs.intrinsics.width : kDefaultWidth;
+  const int h = obs.intrinsics.height > 0 ? obs.intrinsics.height : kDefaultHeight;
+  OrganizedCloud grid =
+      RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), obs.intrinsics, w, h);
+  mask.assign(grid.size(), 0);
+  for (std::size_t i = 0; i < grid.size(); ++i) mask[i] = grid.IsValid(i) ? 1 : 0;
+  return grid;
+}
+
+// 3D point at a (sub)pixel: the nearest valid grid point within a 3x3 window.
+bool PointAt(const OrganizedCloud& grid, const std::vector<std::uint8_t>& mask, float u, float v,
+             Eigen::Vector3f& out) {
+  const int x0 = static_cast<int>(std::lround(u));
+  const int y0 = static_cast<int>(std::lround(v));
+  for (int r = 0; r <= 1; ++r) {
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) {
+        const int x = x0 + dx, y = y0 + dy;
+        if (x < 0 || y < 0 || x >= grid.width || y >= grid.height) continue;
+        const std::size_t i = grid.Index(x, y);
+        if (mask[i] != 0 && grid.IsValid(i)) {
+          out = grid.points[i];
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
+                                     const ObjectObservation& obs, double shot_leaf_m) {
+  if (obs.cloud == nullptr || obs.cloud->empty()) {
+    return InvalidData("observation has an empty cloud");
+  }
+  if (!obs.mask.empty() && obs.mask.size() != obs.cloud->size()) {
+    return InvalidData(fmt::format("mask has {} entries, the cloud {} points", obs.mask.size(),
+                                   obs.cloud->size()));
+  }
+  std::vector<std::uint8_t> mask;
+  OrganizedCloud grid = ToGrid(obs, mask);
+  const std::size_t masked =
+      static_cast<std::size_t>(std::count_if(mask.begin(), mask.end(), [](auto m) { return m != 0; }));
+  if (masked == 0) return InvalidData("observation mask selects no valid point");
+
+  // PCL prints a line per point without a valid reference frame; its console level is
+  // process-wide, so lower it for this call only.
+  const pcl::console::VERBOSITY_LEVEL pcl_level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  struct RestoreLevel {
+    pcl::console::VERBOSITY_LEVEL level;
+    ~RestoreLevel() { pcl::console::setVerbosityLevel(level); }
+  } restore{pcl_level};
+
+  ViewFeatures f;
+  // Surface points (camera frame) for rendering and SHOT.
+  pcl::PointCloud<PointT>::Ptr surface(new pcl::PointCloud<PointT>);
+  surface->reserve(masked);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (mask[i] == 0 || !grid.IsValid(i)) continue;
+    PointT p;
+    p.x = grid.points[i].x();
+    p.y = grid.points[i].y();
+    p.z = grid.points[i].z();
+    const Rgb8 c = grid.has_color() ? grid.colors[i] : Rgb8{128, 128, 128};
+    p.r = c.r;
+    p.g = c.g;
+    p.b = c.b;
+    surface->push_back(p);
+    sum += grid.points[i].cast<double>();
+  }
+  f.centroid = (sum / static_cast<double>(surface->size())).cast<float>();
+
+  // SIFT on the grey image inside the mask (Lowe 2004), lifted to 3D through the grid.
+  if (options.sift_features > 0 && grid.has_color()) {
+    cv::Mat grey(grid.height, grid.width, CV_8UC1);
+    cv::Mat cvmask(grid.height, grid.width, CV_8UC1);
+    for (int y = 0; y < grid.height; ++y) {
+      for (int x = 0; x < grid.width; ++x) {
+        const Rgb8 c = grid.colors[grid.Index(x, y)];
+        grey.at<std::uint8_t>(y, x) =
+            static_cast<std::uint8_t>((299 * c.r + 587 * c.g + 114 * c.b) / 1000);
+        cvmask.at<std::uint8_t>(y, x) = mask[grid.Index(x, y)] != 0 ? 255 : 0;
+      }
+    }
+    try {
+      cv::Ptr<cv::SIFT> sift = cv::SIFT::create(options.sift_features);
+      std::vector<cv::KeyPoint> kps;
+      cv::Mat desc;
+      sift->detectAndCompute(grey, cvmask, kps, desc);
+      for (std::size_t k = 0; k < kps.size(); ++k) {
+        Eigen::Vector3f p;
+        if (!PointAt(grid, mask, kps[k].pt.x, kps[k].pt.y, p)) continue;
+        f.sift_pixels.emplace_back(kps[k].pt.x, kps[k].pt.y);
+        f.sift_points.push_back(p);
+        f.sift_rows.push_back(static_cast<int>(k));
+      }
+      f.sift.resize(static_cast<Eigen::Index>(f.sift_rows.size()), kSiftDims);
+      for (std::size_t r = 0; r < f.sift_rows.size(); ++r) {
+        const float* row = desc.ptr<float>(f.sift_rows[r]);
+        for (int d = 0; d < kSiftDims; ++d) f.sift(static_cast<Eigen::Index>(r), d) = row[d];
+      }
+    } catch (const cv::Exception& e) {
+      return Internal(fmt::format("OpenCV SIFT failed: {}", e.what()));
+    }
+  }
+
+  // SHOT (Salti et al. 2014) on uniformly sampled keypoints with OMP normals, as in PCL's
+  // correspondence-grouping pipeline; one thread keeps results independent of scheduling.
+  if (surface->size() >= 10) {
+    pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+    pcl::NormalEstimationOMP<PointT, pcl::Normal> ne;
+    ne.setNumberOfThreads(1);
+    ne.setRadiusSearch(options.normal_radius_m);
+    ne.setInputCloud(surface);
+    ne.compute(*normals);
+    pcl::PointCloud<PointT>::Ptr keypoints(new pcl::PointCloud<PointT>);
+    pcl::UniformSampling<PointT> us;
+    us.setInputCloud(surface);
+    us.setRadiusSearch(shot_leaf_m);
+    us.filter(*keypoints);
+    if (!keypoints->empty()) {
+      pcl::PointCloud<pcl::SHOT352> shots;
+      pcl::SHOTEstimationOMP<PointT, pcl::Normal, pcl::SHOT352> est;
+      est.setNumberOfThreads(1);
+      est.setRadiusSearch(options.shot_radius_m);
+      est.setInputCloud(keypoints);
+      est.setInputNormals(normals);
+      est.setSearchSurface(surface);
+      est.compute(shots);
+      std::vector<int> keep;
+      for (std::size_t k = 0; k < shots.size(); ++k) {
+        bool finite = std::isfinite(shots[k].descriptor[0]);
+        for (int d = 0; finite && d < kShotDims; ++d) finite = std::isfinite(shots[k].descriptor[d]);
+        if (finite) keep.push_back(static_cast<int>(k));
+      }
+      f.shot.resize(static_cast<Eigen::Index>(keep.size()), kShotDims);
+      for (std::size_t r = 0; r < keep.size(); ++r) {
+        const auto& s = shots[static_cast<std::size_t>(keep[r])];
+        for (int d = 0; d < kShotDims; ++d) f.shot(static_cast<Eigen::Index>(r), d) = s.descriptor[d];
+        const auto& kp = (*keypoints)[static_cast<std::size_t>(keep[r])];
+        f.shot_points.emplace_back(kp.x, kp.y, kp.z);
+      }
+    }
+  }
+
+  // Subsampled surface for virtual rendering.
+  pcl::PointCloud<PointT> sub;
+  pcl::UniformSampling<PointT> us_surface;
+  us_surface.setInputCloud(surface);
+  us_surface.setRadiusSearch(options.surface_leaf_m);
+  us_surface.filter(sub);
+  for (const auto& p : sub) {
+    f.surface.emplace_back(p.x, p.y, p.z);
+    f.surface_colors.push_back(Rgb8{p.r, p.g, p.b});
+  }
+  return f;
+}
+
+std::vector<Match> MatchSift(const SiftDescriptors& a, const SiftDescriptors& b, double ratio) {
+  std::vector<Match> out;
+  if (a.rows() == 0 || b.rows() < 2) return out;
+  cv::Mat ma(static_cast<int>(a.rows()), kSiftDims, CV_32F, const_cast<float*>(a.data()));
+  cv::Mat mb(static_cast<int>(b.rows()), kSiftDims, CV_32F, const_cast<float*>(b.data()));
+  cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(ma, mb, knn, 2);
+  for (const auto& m : knn) {
+    if (m.size() < 2) continue;
+    if (m[0].distance < ratio * m[1].distance) {
+      out.push_back({m[0].queryIdx, m[0].trainIdx, m[0].distance});
+    }
+  }
+  return out;
+}
+
+std::vector<Match> MatchShot(const ShotDescriptors& a, const ShotDescriptors& b,
+                             double max_sq_distance) {
+  std::vector<Match> out;
+  if (a.rows() == 0 || b.rows() == 0) return out;
+  pcl::PointCloud<pcl::SHOT352>::Ptr cb(new pcl::PointCloud<pcl::SHOT352>);
+  cb->resize(static_cast<std::size_t>(b.rows()));
+  for (Eigen::Index r = 0; r < b.rows(); ++r) {
+    for (int d = 0; d < kShotDims; ++d) (*cb)[static_cast<std::size_t>(r)].descriptor[d] = b(r, d);
+  }
+  pcl::KdTreeFLANN<pcl::SHOT352> tree;
+  tree.setInputCloud(cb);
+  pcl::SHOT352 q;
+  std::vector<int> idx(1);
+  std::vector<float> dist(1);
+  for (Eigen::Index r = 0; r < a.rows(); ++r) {
+    for (int d = 0; d < kShotDims; ++d) q.descriptor[d] = a(r, d);
+    if (tree.nearestKSearch(q, 1, idx, dist) == 1 && dist[0] < max_sq_distance) {
+      out.push_back({static_cast<int>(r), idx[0], dist[0]});
+    }
+  }
+  return out;
+}
+
+RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to,
+                     int iterations, double threshold_m, std::uint64_t seed) {
+  RigidFit best;
+  const std::size_t n = from.size();
+  if (n < 3) return best;
+  Rng rng(seed);
+  const double thr2 = threshold_m * threshold_m;
+  auto count = [&](const Eigen::Isometry3d& T, std::vector<int>* inl) {
+    int c = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if ((T * from[i].cast<double>() - to[i].cast<double>()).squaredNorm() < thr2) {
+        ++c;
+        if (inl != nullptr) inl->push_back(static_cast<int>(i));
+      }
+    }
+    return c;
+  };
+  auto fit = [&](const std::vector<int>& idx) {
+    Eigen::Matrix3Xd src(3, static_cast<Eigen::Index>(idx.size()));
+    Eigen::Matrix3Xd dst(3, static_cast<Eigen::Index>(idx.size()));
+    for (std::size_t k = 0; k < idx.size(); ++k) {
+      src.col(static_cast<Eigen::Index>(k)) = from[static_cast<std::size_t>(idx[k])].cast<double>();
+      dst.col(static_cast<Eigen::Index>(k)) = to[static_cast<std::size_t>(idx[k])].cast<double>();
+    }
+    // Umeyama 1991 without scale: the least-squares rigid transform.
+    Eigen::Matrix4d m = Eigen::umeyama(src, dst, false);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.matrix() = m;
+    return T;
+  };
+  int best_count = 0;
+  Eigen::Isometry3d best_T = Eigen::Isometry3d::Identity();
+  for (int it = 0; it < iterations; ++it) {
+    int i = static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(n)));
+    int j = static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(n)));
+    int k = static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(n)));
+    if (i == j || j == k || i == k) continue;
+    const Eigen::Vector3f a = from[static_cast<std::size_t>(i)], b = from[static_cast<std::size_t>(j)],
+                          c = from[static_cast<std::size_t>(k)];
+    // Reject degenerate (nearly collinear or tiny) samples, and samples whose pairwise distances
+    // disagree between the two sides (a rigid motion preserves them).
+    if (((b - a).cross(c - a)).norm() < 1e-6f) continue;
+    const Eigen::Vector3f A = to[static_cast<std::size_t>(i)], B = to[static_cast<std::size_t>(j)],
+                          C = to[static_cast<std::size_t>(k)];
+    const float tol = static_cast<float>(2.0 * threshold_m);
+    if (std::abs((b - a).norm() - (B - A).norm()) > tol || std::abs((c - a).norm() - (C - A).norm()) > tol ||
+        std::abs((c - b).norm() - (C - B).norm()) > tol) {
+      continue;
+    }
+    Eigen::Isometry3d T = fit({i, j, k});
+    int c3 = count(T, nullptr);
+    if (c3 > best_count) {
+      best_count = c3;
+      best_T = T;
+    }
+  }
+  if (best_count < 3) return best;
+  // Refine on the inliers twice (the inlier set can grow after the first refit).
+  for (int round = 0; round < 2; ++round) {
+    std::vector<int> inl;
+    count(best_T, &inl);
+    if (inl.size() < 3) break;
+    best_T = fit(inl);
+  }
+  best.inliers.clear();
+  count(best_T, &best.inliers);
+  best.T = best_T;
+  double ss = 0.0;
+  for (int i : best.inliers) {
+    ss += (best_T * from[static_cast<std::size_t>(i)].cast<double>() -
+           to[static_cast<std::size_t>(i)].cast<double>()).squaredNorm();
+  }
+  best.rms_m = best.inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(best.inliers.size()));
+  best.ok = best.inliers.size() >= 3;
+  return best;
+}
+
+}  // namespace internal
+
+OrganizedCloud RenderPoints(const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<Rgb8>& colors, const Eigen::Isometry3d& camera_T_points,
+                            const CameraIntrinsics& k, int width, int height,
+                            double point_spacing_m) {
+  OrganizedCloud out(width, height, true);
+  std::vector<float> zbuf(out.size(), std::numeric_limits<float>::infinity());
+  const Eigen::Matrix3d R = camera_T_points.linear();
+  const Eigen::Vector3d t = camera_T_points.translation();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d p = R * points[i].cast<double>() + t;
+    if (!(p.z() > 1e-3)) continue;
+    const double fu = k.fx * p.x() / p.z() + k.cx;
+    const double fv = k.fy * p.y() / p.z() + k.cy;
+    const int size = std::max(1, static_cast<int>(std::ceil(point_spacing_m * k.fx / p.z())));
+    const int u0 = static_cast<int>(std::floor(fu - 0.5 * (size - 1) + 0.5));
+    const int v0 = static_cast<int>(std::floor(fv - 0.5 * (size - 1) + 0.5));
+    const auto z = static_cast<float>(p.z());
+    const Rgb8 colour = i < colors.size() ? colors[i] : Rgb8{128, 128, 128};
+    for (int v = v0; v < v0 + size; ++v) {
+      for (int u = u0; u < u0 + size; ++u) {
+        if (u < 0 || v < 0 || u >= width || v >= height) continue;
+        const std::size_t idx = out.Index(u, v);
+        if (z < zbuf[idx]) {
+          zbuf[idx] = z;
+          // The pixel's own ray at the splat's depth, so the cloud stays a valid organized cloud.
+          out.points[idx] = Eigen::Vector3f(static_cast<float>((u - k.cx) * p.z() / k.fx),
+                                            static_cast<float>((v - k.cy) * p.z() / k.fy), z);
+          out.colors[idx] = colour;
+        }
+      }
+    }
+  }
+  // One hole-filling pass: an empty pixel with >= 5 filled 8-neighbours takes the nearest of
+  // them (the splats of a sampled surface leave pinholes that would create false SIFT blobs).
+  OrganizedCloud filled = out;
+  for (int y = 1; y + 1 < height; ++y) {
+    for (int x = 1; x + 1 < width; ++x) {
+      const std::size_t idx = out.Index(x, y);
+      if (out.IsValid(idx)) continue;
+      int n = 0;
+      std::size_t nearest = idx;
+      float zmin = std::numeric_limits<float>::infinity();
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const std::size_t j = out.Index(x + dx, y + dy);
+          if ((dx != 0 || dy != 0) && out.IsValid(j)) {
+            ++n;
+            if (zbuf[j] < zmin) {
+              zmin = zbuf[j];
+              nearest = j;
+            }
+          }
+        }
+      }
+      if (n >= 5) {
+        // Back-project the pixel at the neighbour's depth so the point lies on its ray.
+        const double z = out.points[nearest].z();
+        filled.points[idx] = Eigen::Vector3f(static_cast<float>((x - k.cx) * z / k.fx),
+                                             static_cast<float>((y - k.cy) * z / k.fy),
+                                             static_cast<float>(z));
+        filled.colors[idx] = out.colors[nearest];
+      }
+    }
+  }
+  return filled;
+}
+
+namespace {
+
+using internal::Match;
+using internal::ViewFeatures;
+
+ObjectView MakeView(const ViewFeatures& f, const Eigen::Isometry3d& model_T_camera) {
+  ObjectView v;
+  v.model_T_camera = model_T_camera;
+  v.sift_pixels = f.sift_pixels;
+  v.sift = f.sift;
+  v.shot = f.shot;
+  v.surface_colors = f.surface_colors;
+  auto tr = [&](const std::vector<Eigen::Vector3f>& in) {
+    std::vector<Eigen::Vector3f> out;
+    out.reserve(in.size());
+    for (const auto& p : in) out.push_back((model_T_camera * p.cast<double>()).cast<float>());
+    return out;
+  };
+  v.sift_points = tr(f.sift_points);
+  v.shot_points = tr(f.shot_points);
+  v.surface = tr(f.surface);
+  return v;
+}
+
+// Correspondences between a view's features (model frame) and an observation's features (camera
+// frame): SIFT by ratio test, SHOT by nearest descriptor.
+void Correspond(const ObjectModelOptions& o, const ObjectView& view, const ViewFeatures& obs,
+                std::vector<Eigen::Vector3f>& model_pts, std::vector<Eigen::Vector3f>& obs_pts) {
+  for (const Match& m : internal::MatchSift(obs.sift, view.sift, o.sift_ratio)) {
+    obs_pts.push_back(obs.sift_points[static_cast<std::size_t>(m.query)]);
+    model_pts.push_back(view.sift_points[static_cast<std::size_t>(m.train)]);
+  }
+  for (const Match& m : internal::MatchShot(obs.shot, view.shot, o.shot_max_distance)) {
+    obs_pts.push_back(obs.shot_points[static_cast<std::size_t>(m.query)]);
+    model_pts.push_back(view.shot_points[static_cast<std::size_t>(m.train)]);
+  }
+}
+
+// Reprojection residual of landmark X in a view with pose camera_T_model (angle-axis + t), with
+// the view's intrinsics (Triggs et al. 2000 bundle adjustment, pinhole projection).
+struct ReprojectionError {
+  ReprojectionError(double u, double v, const CameraIntrinsics& k) : u_(u), v_(v), k_(k) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* X, T* r) const {
+    T p[3];
+    ceres::AngleAxisRotatePoint(pose, X, p);
+    p[0] += pose[3];
+    p[1] += pose[4];
+    p[2] += pose[5];
+    if (p[2] <= T(1e-6)) return false;
+    r[0] = T(k_.fx) * p[0] / p[2] + T(k_.cx) - T(u_);
+    r[1] = T(k_.fy) * p[1] / p[2] + T(k_.cy) - T(v_);
+    return true;
+  }
+  double u_, v_;
+  CameraIntrinsics k_;
+};
+
+// Depth term of RGB-D bundle adjustment: the landmark seen in the camera should lie at the
+// measured 3D point, weighted by the Kinect depth noise sigma(z) = 1.5e-3 z^2 (Khoshelham &
+// Elberink 2012), expressed in pixels-equivalent through fx / z.
+struct DepthError {
+  DepthError(const Eigen::Vector3d& measured, double scale) : m_(measured), s_(scale) {}
+  template <typename T>
+  bool operator()(const T* pose, const T* X, T* r) const {
+    T p[3];
+    ceres::AngleAxisRotatePoint(pose, X, p);
+    r[0] = (p[2] + pose[5] - T(m_.z())) * T(s_);
+    return true;
+  }
+  Eigen::Vector3d m_;
+  double s_;
+};
+
+}  // namespace
+
+BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& o, ObjectModel& model) {
+  BundleAdjustmentSummary s;
+  Timer timer;
+  const int nv = static_cast<int>(model.views.size());
+  s.views = nv;
+  if (nv < 2) {
+    s.termination = "fewer than two views";
+    return s;
+  }
+  // Tracks: union-find over all SIFT keypoints of all views, joined by ratio-test matches that
+  // agree in the model frame under the current poses.
+  std::vector<int> offset(static_cast<std::size_t>(nv) + 1, 0);
+  for (int v = 0; v < nv; ++v) {
+    offset[static_cast<std::size_t>(v) + 1] =
+        offset[static_cast<std::size_t>(v)] + static_cast<int>(model.views[static_cast<std::size_t>(v)].sift_points.size());
+  }
+  std::vector<int> parent(static_cast<std::size_t>(offset.back()));
+  std::iota(parent.begin(), parent.end(), 0);
+  std::function<int(int)> find = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x) {
+      parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+      x = parent[static_cast<std::size_t>(x)];
+    }
+    return x;
+  };
+  const double thr2 = 4.0 * o.inlier_threshold_m * o.inlier_threshold_m;
+  for (int a = 0; a < nv; ++a) {
+    for (int b = a + 1; b < nv; ++b) {
+      const ObjectView& va = model.views[static_cast<std::size_t>(a)];
+      const ObjectView& vb = model.views[static_cast<std::size_t>(b)];
+      for (const Match& m : internal::MatchSift(va.sift, vb.sift, o.sift_ratio)) {
+        if ((va.sift_points[static_cast<std::size_t>(m.query)] -
+             vb.sift_points[static_cast<std::size_t>(m.train)]).squaredNorm() > thr2) {
+          continue;
+        }
+        const int x = find(offset[static_cast<std::size_t>(a)] + m.query);
+        const int y = find(offset[static_cast<std::size_t>(b)] + m.train);
+        if (x != y) parent[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
+      }
+    }
+  }
+  struct Obs {
+    int view;
+    int kp;
+  };
+  std::map<int, std::vector<Obs>> tracks;
+  for (int v = 0; v < nv; ++v) {
+    const int n = offset[static_cast<std::size_t>(v) + 1] - offset[static_cast<std::size_t>(v)];
+    for (int k = 0; k < n; ++k) tracks[find(offset[static_cast<std::size_t>(v)] + k)].push_back({v, k});
+  }
+  // Pose parameters camera_T_model as angle-axis + translation.
+  std::vector<std::array<double, 6>> poses(static_cast<std::size_t>(nv));
+  for (int v = 0; v < nv; ++v) {
+    const Eigen::Isometry3d cTm = model.views[static_cast<std::size_t>(v)].model_T_camera.inverse();
+    Eigen::AngleAxisd aa(cTm.linear());
+    Eigen::Vector3d w = aa.angle() * aa.axis();
+    auto& P = poses[static_cast<std::size_t>(v)];
+    P = {w.x(), w.y(), w.z(), cTm.translation().x(), cTm.translation().y(), cTm.translation().z()};
+  }
+  std::vector<std::array<double, 3>> landmarks;
+  ceres::Problem problem;
+  auto rms = [&]() {
+    double ss = 0.0;
+    int n = 0;
+    std::size_t li = 0;
+    for (const auto& [root, obs] : tracks) {
+      if (obs.size() < 2) continue;
+      for (const Obs& ob : obs) {
+        const auto& v = model.views[static_cast<std::size_t>(ob.view)];
+        ReprojectionError e(v.sift_pixels[static_cast<std::size_t>(ob.kp)].x(),
+                            v.sift_pixels[static_cast<std::size_t>(ob.kp)].y(), model.intrinsics);
+        double r[2];
+        if (e(poses[static_cast<std::size_t>(ob.view)].data(), landmarks[li].data(), r)) {
+          ss += r[0] * r[0] + r[1] * r[1];
+          ++n;
+        }
+      }
+      ++li;
+    }
+    return n > 0 ? std::sqrt(ss / n) : 0.0;
+  };
+  for (const auto& [root, obs] : tracks) {
+    if (obs.size() < 2) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Obs& ob : obs) {
+      mean += model.views[static_cast<std::size_t>(ob.view)].sift_points[static_cast<std::size_t>(ob.kp)].cast<double>();
+    }
+    mean /= static_cast<double>(obs.size());
+    landmarks.push_back({mean.x(), mean.y(), mean.z()});
+  }
+  s.landmarks = static_cast<int>(landmarks.size());
+  if (landmarks.empty()) {
+    s.termination = "no feature seen in two views";
+    s.time_s = timer.ElapsedSeconds();
+    return s;
+  }
+  s.rms_before_px = rms();
+  std::size_t li = 0;
+  for (const auto& [root, obs] : tracks) {
+    if (obs.size() < 2) continue;
+    for (const Obs& ob : obs) {
+      const auto& v = model.views[static_cast<std::size_t>(ob.view)];
+      const Eigen::Vector2f px = v.sift_pixels[static_cast<std::size_t>(ob.kp)];
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<ReprojectionError, 2, 6, 3>(
+              new ReprojectionError(px.x(), px.y(), model.intrinsics)),
+          new ceres::HuberLoss(2.0), poses[static_cast<std::size_t>(ob.view)].data(), landmarks[li].data());
+      const Eigen::Vector3d cam =
+          v.model_T_camera.inverse() * v.sift_points[static_cast<std::size_t>(ob.kp)].cast<double>();
+      const double sigma = 1.5e-3 * cam.z() * cam.z();
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthError, 1, 6, 3>(
+                                   new DepthError(cam, 1.0 / std::max(sigma, 1e-4))),
+                               new ceres::HuberLoss(2.0), poses[static_cast<std::size_t>(ob.view)].data(),
+                               landmarks[li].data());
+      ++s.observations;
+    }
+    ++li;
+  }
+  problem.SetParameterBlockConstant(poses[0].data());  // gauge: the first view is the model frame.
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_SCHUR;
+  so.max_num_iterations = o.ba_max_iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  s.iterations = static_cast<int>(summary.iterations.size());
+  s.termination = summary.message;
+  s.usable = summary.IsSolutionUsable();
+  if (s.usable) {
+    // Move every view's features to the refined model frame.
+    for (int v = 0; v < nv; ++v) {
+      auto& view = model.views[static_cast<std::size_t>(v)];
+      const auto& P = poses[static_cast<std::size_t>(v)];
+      Eigen::Vector3d w(P[0], P[1], P[2]);
+      Eigen::Isometry3d cTm = Eigen::Isometry3d::Identity();
+      if (w.norm() > 0) cTm.linear() = Eigen::AngleAxisd(w.norm(), w / w.norm()).toRotationMatrix();
+      cTm.translation() = Eigen::Vector3d(P[3], P[4], P[5]);
+      const Eigen::Isometry3d delta = cTm.inverse() * view.model_T_camera.inverse();
+      auto move = [&](std::vector<Eigen::Vector3f>& pts) {
+        for (auto& p : pts) p = (delta * p.cast<double>()).cast<float>();
+      };
+      move(view.sift_points);
+      move(view.shot_points);
+      move(view.surface);
+      view.model_T_camera = cTm.inverse();
+    }
+    s.rms_after_px = rms();
+  } else {
+    s.rms_after_px = s.rms_before_px;
+  }
+  s.time_s = timer.ElapsedSeconds();
+  return s;
+}
+
+Result<AddViewResult> AddView(const ObjectModelOptions& o, const ObjectObservation& obs,
+                              ObjectModel& model) {
+  CURIO_RETURN_IF_ERROR(o.Validate());
+  CURIO_RETURN_IF_ERROR(obs.intrinsics.Validate());
+  Timer timer;
+  CURIO_ASSIGN_OR_RETURN(ViewFeatures f, internal::ExtractFeatures(o, obs, o.shot_keypoint_m));
+  if (f.sift.rows() + f.shot.rows() < o.min_inliers) {
+    return InvalidData(fmt::format("view has too few features ({} SIFT, {} SHOT; need {})",
+                                   f.sift.rows(), f.shot.rows(), o.min_inliers));
+  }
+  AddViewResult r;
+  r.sift_features = static_cast<int>(f.sift.rows());
+  r.shot_features = static_cast<int>(f.shot.rows());
+  Eigen::Isometry3d model_T_camera = Eigen::Isometry3d::Identity();
+  if (model.views.empty()) {
+    model.intrinsics = obs.intrinsics;
+    model_T_camera.translation() = -f.centroid.cast<double>();
+  } else {
+    std::vector<Eigen::Vector3f> mp, op;
+    for (const ObjectView& v : model.views) Correspond(o, v, f, mp, op);
+    internal::RigidFit fit = internal::RansacRigid(op, mp, o.ransac_iterations,
+                                                   o.inlier_threshold_m, o.seed + model.views.size());
+    if (!fit.ok || static_cast<int>(fit.inliers.size()) < o.min_inliers) {
+      return FailedPrecondition(fmt::format(
+          "cannot align the new view to model '{}': {} consistent matches of {} (need {})",
+          model.label, fit.inliers.size(), mp.size(), o.min_inliers));
+    }
+    model_T_camera = fit.T;
+    r.alignment_inliers = static_cast<int>(fit.inliers.size());
+  }
+  model.views.push_back(MakeView(f, model_T_camera));
+  r.view_index = static_cast<int>(model.views.size()) - 1;
+  if (o.bundle_adjust && model.views.size() >= 2) r.bundle_adjustment = BundleAdjust(o, model);
+  model.calibrated = false;  // the self-knowledge must be relearned for the new view set.
+  r.time_s = timer.ElapsedSeconds();
+  return r;
+}
+
+namespace internal {
+
+Detection DetectOne(const ObjectModelOptions& o, const ObjectModel& model, const ViewFeatures& scene) {
+  Detection best;
+  best.label = model.label;
+  for (std::size_t v = 0; v < model.views.size(); ++v) {
+    std::vector<Eigen::Vector3f> mp, sp;
+    Correspond(o, model.views[v], scene, mp, sp);
+    RigidFit fit = RansacRigid(mp, sp, o.ransac_iterations, o.inlier_threshold_m, o.seed + v);
+    const int inl = fit.ok ? static_cast<int>(fit.inliers.size()) : 0;
+    if (inl > best.inliers) {
+      best.inliers = inl;
+      best.correspondences = static_cast<int>(mp.size());
+      best.best_view = static_cast<int>(v);
+      best.camera_T_model = fit.T;
+      best.residual_m = fit.rms_m;
+    }
+  }
+  best.inlier_ratio = best.correspondences > 0
+                          ? static_cast<double>(best.inliers) / best.correspondences : 0.0;
+  // Raw confidence: saturating in the inlier count (chance consensus among random matches stays
+  // at a few inliers) and scaled by how tight the fit is relative to the threshold.
+  const double count_term = 1.0 - std::exp(-std::max(0, best.inliers - 3) / 12.0);
+  const double fit_term =
+      best.inliers > 0 ? std::max(0.0, 1.0 - best.residual_m / o.inlier_threshold_m) : 0.0;
+  best.confidence = count_term * (0.5 + 0.5 * fit_term);
+  best.probability = model.calibrated ? model.confidence_calibration(best.confidence) : best.confidence;
+  best.found = best.inliers >= o.min_inliers && best.probability >= 0.5;
+  return best;
+}
+
+}  // namespace internal
+
+Result<RecognitionResult> Recognise(const ObjectModelOptions& o,
+                                    const std::vector<const ObjectModel*>& models,
+                                    const ObjectObservation& scene) {
+  CURIO_RETURN_IF_ERROR(o.Validate());
+  CURIO_RETURN_IF_ERROR(scene.intrinsics.Validate());
+  Timer timer;
+  CURIO_ASSIGN_OR_RETURN(ViewFeatures f, internal::ExtractFeatures(o, scene, o.shot_scene_keypoint_m));
+  RecognitionResult r;
+  for (const ObjectModel* m : models) {
+    CURIO_CHECK(m != nullptr) << "null model";
+    if (m->views.empty()) {
+      return InvalidData(fmt::format("model '{}' has no views", m->label));
+    }
+    r.detections.push_back(internal::DetectOne(o, *m, f));
+  }
+  std::stable_sort(r.detections.begin(), r.detections.end(),
+                   [](const Detection& a, const Detection& b) { return a.probability > b.probability; });
+  r.time_s = timer.ElapsedSeconds();
+  return r;
+}
+
+}  // namespace curio::perception3d

@@ -1,0 +1,361 @@
+// SPDX-License-Identifier: MIT
+#include "curio/perception3d/object_model.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+
+#include "curio/core/file.h"
+#include "curio/core/rng.h"
+#include "curio/perception3d/io.h"
+
+namespace curio::perception3d {
+namespace {
+
+namespace fs = std::filesystem;
+
+CameraIntrinsics Kinect() {
+  CameraIntrinsics k;
+  k.fx = 525.0;
+  k.fy = 525.0;
+  k.cx = 319.5;
+  k.cy = 239.5;
+  k.width = 640;
+  k.height = 480;
+  return k;
+}
+
+// A textured box (long axis z, centred at the origin): every face carries random colour blobs, so
+// that SIFT has something to match, as a printed package does.
+struct TexturedBox {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<Rgb8> colors;
+};
+
+TexturedBox MakeBox(std::uint64_t seed, double sx = 0.09, double sy = 0.07, double sz = 0.2,
+                    double step = 0.001) {
+  Rng rng(seed);
+  // Overlapping rotated rectangles of random colours: junctions and corners give distinctive
+  // SIFT descriptors, as the print on a package does.
+  struct Patch {
+    double u, v, c, s, hw, hh;
+    Eigen::Vector3d colour;
+  };
+  TexturedBox box;
+  const Eigen::Vector3d half(sx / 2, sy / 2, sz / 2);
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int sign = -1; sign <= 1; sign += 2) {
+      const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+      std::vector<Patch> patches;
+      const int n = static_cast<int>(4000 * half[a1] * half[a2]) + 10;
+      for (int b = 0; b < n; ++b) {
+        const double ang = rng.Uniform(0, std::numbers::pi);
+        patches.push_back({rng.Uniform(-half[a1], half[a1]), rng.Uniform(-half[a2], half[a2]),
+                           std::cos(ang), std::sin(ang), rng.Uniform(0.003, 0.012),
+                           rng.Uniform(0.002, 0.006),
+                           Eigen::Vector3d(rng.Uniform(0, 255), rng.Uniform(0, 255), rng.Uniform(0, 255))});
+      }
+      for (double u = -half[a1]; u <= half[a1]; u += step) {
+        for (double v = -half[a2]; v <= half[a2]; v += step) {
+          Eigen::Vector3d p;
+          p[axis] = sign * half[axis];
+          p[a1] = u;
+          p[a2] = v;
+          Eigen::Vector3d c(220, 215, 200);
+          for (const Patch& q : patches) {
+            const double du = u - q.u, dv = v - q.v;
+            if (std::abs(du * q.c + dv * q.s) < q.hw && std::abs(-du * q.s + dv * q.c) < q.hh) c = q.colour;
+          }
+          box.points.push_back(p.cast<float>());
+          box.colors.push_back(Rgb8{static_cast<std::uint8_t>(c.x()), static_cast<std::uint8_t>(c.y()),
+                                    static_cast<std::uint8_t>(c.z())});
+        }
+      }
+    }
+  }
+  return box;
+}
+
+// Camera 0.7 m from the box, looking at its centre from azimuth `az_deg`, elevation `el_deg`
+// (world z up; camera x right, y down, z forward).
+Eigen::Isometry3d CameraTWorld(double az_deg, double el_deg, double dist = 0.7) {
+  const double az = az_deg * std::numbers::pi / 180, el = el_deg * std::numbers::pi / 180;
+  const Eigen::Vector3d c = dist * Eigen::Vector3d(std::cos(el) * std::cos(az),
+                                                   std::cos(el) * std::sin(az), std::sin(el));
+  const Eigen::Vector3d f = (-c).normalized();
+  const Eigen::Vector3d right = f.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d down = f.cross(right);
+  Eigen::Isometry3d world_T_cam = Eigen::Isometry3d::Identity();
+  world_T_cam.linear().col(0) = right;
+  world_T_cam.linear().col(1) = down;
+  world_T_cam.linear().col(2) = f;
+  world_T_cam.translation() = c;
+  return world_T_cam.inverse();
+}
+
+OrganizedCloud RenderBox(const TexturedBox& box, double az, double el) {
+  return RenderPoints(box.points, box.colors, CameraTWorld(az, el), Kinect(), 640, 480);
+}
+
+ObjectModelOptions FastOptions() {
+  ObjectModelOptions o;
+  o.ransac_iterations = 500;
+  o.calibration_axes = 2;
+  return o;
+}
+
+class ObjectModelSynthetic : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { box_ = new TexturedBox(MakeBox(7)); }
+  static void TearDownTestSuite() {
+    delete box_;
+    box_ = nullptr;
+  }
+  static TexturedBox* box_;
+};
+TexturedBox* ObjectModelSynthetic::box_ = nullptr;
+
+TEST(ObjectModelOptions, ValidateNamesFieldAndRule) {
+  ObjectModelOptions o;
+  o.min_inliers = 2;
+  EXPECT_EQ(o.Validate().message(), "ObjectModelOptions::min_inliers = 2; must be >= 3");
+  o = ObjectModelOptions{};
+  o.sift_ratio = 1.5;
+  EXPECT_EQ(o.Validate().message(), "ObjectModelOptions::sift_ratio = 1.5; must be in (0, 1]");
+  CompletenessOptions c;
+  c.sphere_samples = 2;
+  EXPECT_EQ(c.Validate().message(), "CompletenessOptions::sphere_samples = 2; must be >= 8");
+}
+
+TEST_F(ObjectModelSynthetic, ViewsAlignAndBundleAdjustmentLowersReprojectionError) {
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  const double azimuths[] = {0, 25, 50};
+  for (double az : azimuths) {
+    OrganizedCloud view = RenderBox(*box_, az, 30);
+    auto r = AddView(o, ObjectObservation{&view, {}, Kinect()}, model);
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_GT(r->sift_features, 50);
+    EXPECT_GT(r->shot_features, 20);
+    if (r->view_index > 0) {
+      EXPECT_GE(r->alignment_inliers, o.min_inliers);
+      const BundleAdjustmentSummary& ba = r->bundle_adjustment;
+      EXPECT_TRUE(ba.usable) << ba.termination;
+      EXPECT_GT(ba.landmarks, 10);
+      EXPECT_LE(ba.rms_after_px, ba.rms_before_px + 1e-9);
+      std::cout << "view " << r->view_index << ": BA rms " << ba.rms_before_px << " -> "
+                << ba.rms_after_px << " px over " << ba.observations << " observations, "
+                << ba.time_s * 1e3 << " ms\n";
+    }
+  }
+  ASSERT_EQ(model.views.size(), 3u);
+  // Relative poses: view k's camera is the first camera rotated by 25k degrees about world z.
+  for (std::size_t k = 1; k < 3; ++k) {
+    const Eigen::Isometry3d truth = CameraTWorld(0, 30) * CameraTWorld(azimuths[k], 30).inverse();
+    const Eigen::Isometry3d est = model.views[0].model_T_camera.inverse() * model.views[k].model_T_camera;
+    // 2 cm at 0.7 m is under 2 degrees of viewing direction.
+    EXPECT_LT((est.translation() - truth.translation()).norm(), 0.02) << "view " << k;
+    EXPECT_LT(Eigen::AngleAxisd(est.linear().transpose() * truth.linear()).angle(), 3.0 * std::numbers::pi / 180);
+  }
+}
+
+TEST_F(ObjectModelSynthetic, RecognisesLearnedObjectWithCorrectPoseAndRejectsClutter) {
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  OrganizedCloud view = RenderBox(*box_, 0, 30);
+  ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok());
+  OrganizedCloud test = RenderBox(*box_, 10, 35);
+  auto r = Recognise(o, {&model}, ObjectObservation{&test, {}, Kinect()});
+  ASSERT_TRUE(r.ok()) << r.error();
+  const Detection& d = r->detections.front();
+  EXPECT_TRUE(d.found);
+  EXPECT_GE(d.inliers, o.min_inliers);
+  // camera_T_model maps model points into the test camera: compare with the true transform.
+  const Eigen::Isometry3d truth = CameraTWorld(10, 35) * CameraTWorld(0, 30).inverse() *
+                                  model.views[0].model_T_camera.inverse();
+  EXPECT_LT((d.camera_T_model.translation() - truth.translation()).norm(), 0.01);
+
+  // A scene of random colour noise at the same distance holds no box.
+  Rng rng(3);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<Rgb8> cols;
+  for (int i = 0; i < 40000; ++i) {
+    pts.emplace_back(static_cast<float>(rng.Uniform(-0.15, 0.15)), static_cast<float>(rng.Uniform(-0.15, 0.15)),
+                     static_cast<float>(0.7 + rng.Uniform(-0.03, 0.03)));
+    cols.push_back(Rgb8{static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256})),
+                        static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256})),
+                        static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256}))});
+  }
+  OrganizedCloud clutter = RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), Kinect(), 640, 480);
+  auto none = Recognise(o, {&model}, ObjectObservation{&clutter, {}, Kinect()});
+  ASSERT_TRUE(none.ok()) << none.error();
+  EXPECT_FALSE(none->detections.front().found) << "inliers " << none->detections.front().inliers;
+}
+
+TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
+  ObjectModel model;
+  model.label = "box";
+  ObjectModelOptions o = FastOptions();
+  o.bundle_adjust = false;
+  CompletenessOptions co;
+  std::vector<double> completeness = {0.0};
+  std::vector<double> predicted_gain;
+  for (double az : {0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0}) {
+    if (!model.views.empty()) {
+      // The gain predicted for the view about to be learned, from the model before learning it.
+      const Eigen::Vector3d dir_model =
+          (model.views[0].model_T_camera * CameraTWorld(0, 30) * CameraTWorld(az, 30).inverse())
+              .translation()
+              .normalized();
+      auto before = AssessCompleteness(co, model);
+      ASSERT_TRUE(before.ok());
+      predicted_gain.push_back(CompletenessWithView(co, model, dir_model) - before->completeness);
+    }
+    OrganizedCloud view = RenderBox(*box_, az, 30);
+    auto r = AddView(o, ObjectObservation{&view, {}, Kinect()}, model);
+    ASSERT_TRUE(r.ok()) << "azimuth " << az << ": " << r.error();
+    auto rep = AssessCompleteness(co, model);
+    ASSERT_TRUE(rep.ok());
+    completeness.push_back(rep->completeness);
+  }
+  for (std::size_t i = 1; i < completeness.size(); ++i) {
+    EXPECT_GE(completeness[i], completeness[i - 1] - 1e-12) << "after view " << i;
+  }
+  // Saturation: the last views add far less than the second did.
+  const double early = completeness[2] - completeness[1];
+  const double late = completeness.back() - completeness[completeness.size() - 2];
+  EXPECT_GT(early, 5 * late);
+  for (double g : predicted_gain) EXPECT_GE(g, -1e-12);
+  auto rep = AssessCompleteness(co, model);
+  ASSERT_TRUE(rep.ok());
+  EXPECT_GT(rep->covered_fraction, 0.5);
+  // The bottom of the box was never seen: the gaps must include directions from below, and no
+  // direction in the band the views went round.
+  bool has_bottom_gap = false;
+  bool has_band_gap = false;
+  for (const ViewGap& g : rep->gaps) {
+    const Eigen::Vector3d world_dir =
+        (CameraTWorld(0, 30).inverse() * model.views[0].model_T_camera.inverse()).linear() * g.direction;
+    if (world_dir.z() < -0.9) has_bottom_gap = true;
+    if (std::abs(world_dir.z() - 0.5) < 0.1) has_band_gap = true;
+  }
+  EXPECT_TRUE(has_bottom_gap);
+  EXPECT_FALSE(has_band_gap);
+}
+
+TEST_F(ObjectModelSynthetic, CalibrationLearnsFallingViewSuccessAndRisingConfidenceCurve) {
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  OrganizedCloud view = RenderBox(*box_, 0, 30);
+  ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok());
+  ASSERT_TRUE(CalibrateModel(o, model).ok());
+  EXPECT_TRUE(model.calibrated);
+  // p(o_j|θ) decreases with the out-of-plane angle: positive slope in cos θ.
+  EXPECT_GT(model.view_success.a, 0.0);
+  EXPECT_GT(model.view_success(1.0), 0.8);
+  EXPECT_LT(model.view_success(std::cos(80.0 * std::numbers::pi / 180)), model.view_success(1.0));
+  // p(o|c) increases with the confidence.
+  EXPECT_GT(model.confidence_calibration.a, 0.0);
+}
+
+TEST_F(ObjectModelSynthetic, SaveLoadGivesIdenticalRecognitionAndRefusesDamagedFiles) {
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  OrganizedCloud view = RenderBox(*box_, 0, 30);
+  ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok());
+  const std::string path = std::string(CURIO_TEST_OUTPUT_DIR) + "/box.model";
+  ASSERT_TRUE(SaveObjectModel(path, model).ok());
+  auto loaded = LoadObjectModel(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
+  OrganizedCloud test = RenderBox(*box_, 10, 35);
+  auto a = Recognise(o, {&model}, ObjectObservation{&test, {}, Kinect()});
+  auto b = Recognise(o, {&*loaded}, ObjectObservation{&test, {}, Kinect()});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->detections[0].inliers, b->detections[0].inliers);
+  EXPECT_EQ(a->detections[0].camera_T_model.matrix(), b->detections[0].camera_T_model.matrix());
+
+  std::string bytes = *ReadFile(path);
+  const std::string damaged = std::string(CURIO_TEST_OUTPUT_DIR) + "/damaged.model";
+  ASSERT_TRUE(WriteFileAtomically(damaged, bytes.substr(0, bytes.size() / 2)).ok());
+  auto t = LoadObjectModel(damaged);
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().code(), StatusCode::kInvalidData);
+  EXPECT_NE(t.error().message().find("damaged.model: truncated model file"), std::string::npos) << t.error();
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x5A);
+  ASSERT_TRUE(WriteFileAtomically(damaged, flipped).ok());
+  EXPECT_NE(LoadObjectModel(damaged).error().message().find("checksum mismatch"), std::string::npos);
+  ASSERT_TRUE(WriteFileAtomically(damaged, "not a model").ok());
+  EXPECT_NE(LoadObjectModel(damaged).error().message().find("not a curio object model"), std::string::npos);
+  std::string newer = bytes;
+  newer[8] = 9;
+  ASSERT_TRUE(WriteFileAtomically(damaged, newer).ok());
+  EXPECT_EQ(LoadObjectModel(damaged).error().code(), StatusCode::kUnsupported);
+  EXPECT_EQ(LoadObjectModel(path + ".missing").error().code(), StatusCode::kNotFound);
+}
+
+TEST(ObjectModelBadInput, EmptyMaskAndFeaturelessViewsAreRefused) {
+  ObjectModel model;
+  OrganizedCloud cloud(640, 480, true);
+  const ObjectModelOptions o = FastOptions();
+  auto empty = AddView(o, ObjectObservation{&cloud, {}, Kinect()}, model);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.error().message(), "observation mask selects no valid point");
+  // A uniformly grey speck of 3 x 3 points: nothing for SIFT or SHOT to describe.
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<Rgb8> cols;
+  for (double x = -0.002; x <= 0.0021; x += 0.002)
+    for (double y = -0.002; y <= 0.0021; y += 0.002) {
+      pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.8f);
+      cols.push_back(Rgb8{120, 120, 120});
+    }
+  OrganizedCloud flat = RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), Kinect(), 640, 480);
+  auto featureless = AddView(o, ObjectObservation{&flat, {}, Kinect()}, model);
+  ASSERT_FALSE(featureless.ok());
+  EXPECT_NE(featureless.error().message().find("too few features"), std::string::npos) << featureless.error();
+  std::vector<std::uint8_t> wrong_mask(10, 1);
+  auto mismatch = AddView(o, ObjectObservation{&flat, wrong_mask, Kinect()}, model);
+  EXPECT_NE(mismatch.error().message().find("mask has 10 entries"), std::string::npos);
+  EXPECT_FALSE(Recognise(o, {&model}, ObjectObservation{&flat, {}, Kinect()}).ok()) << "model without views";
+}
+
+// Real data: the segmented milk carton learned as a model is found in the clutter scene of PCL's
+// correspondence-grouping tutorial, and not in the office scene.
+TEST(ObjectModelRealData, MilkCartonFoundInClutterNotInOffice) {
+  const std::string dir = std::string(CURIO_FIXTURES_DIR) + "/rgbd";
+  if (!fs::exists(dir + "/pcl_milk_color.pcd")) GTEST_SKIP() << "fixtures absent: " << dir;
+  auto milk = ReadPcd(dir + "/pcl_milk_color.pcd");
+  ASSERT_TRUE(milk.ok()) << milk.error();
+  ObjectModelOptions o;
+  ObjectModel model;
+  model.label = "milk carton";
+  auto added = AddView(o, ObjectObservation{&*milk, {}, Kinect()}, model);
+  ASSERT_TRUE(added.ok()) << added.error();
+  std::cout << "milk model: " << added->sift_features << " SIFT, " << added->shot_features << " SHOT\n";
+  auto scene = ReadPcd(dir + "/pcl_milk_cartoon_all_small_clorox.pcd");
+  ASSERT_TRUE(scene.ok()) << scene.error();
+  auto found = Recognise(o, {&model}, ObjectObservation{&*scene, {}, Kinect()});
+  ASSERT_TRUE(found.ok()) << found.error();
+  const Detection& d = found->detections.front();
+  std::cout << "clutter: found=" << d.found << " inliers=" << d.inliers << "/" << d.correspondences
+            << " ratio=" << d.inlier_ratio << " residual=" << d.residual_m * 1000 << " mm"
+            << " confidence=" << d.confidence << " time=" << found->time_s << " s\n";
+  EXPECT_TRUE(d.found);
+  auto office = ReadPcd(dir + "/pcl_office1.pcd");
+  ASSERT_TRUE(office.ok()) << office.error();
+  auto absent = Recognise(o, {&model}, ObjectObservation{&*office, {}, Kinect()});
+  ASSERT_TRUE(absent.ok()) << absent.error();
+  const Detection& n = absent->detections.front();
+  std::cout << "office: found=" << n.found << " inliers=" << n.inliers << "/" << n.correspondences
+            << " ratio=" << n.inlier_ratio << " confidence=" << n.confidence << "\n";
+  EXPECT_FALSE(n.found);
+}
+
+}  // namespace
+}  // namespace curio::perception3d
