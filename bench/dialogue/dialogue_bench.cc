@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: MIT
+// Intention recognition per tutor utterance over the generated corpus (parse + abduction), with
+// parsing alone as the baseline in the same binary; and realisation of a robot question.
+// Run: build/h-dialogue/bench/bench_dialogue --benchmark_repetitions=5
+//        --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+
+#include "curio/dialogue/corpus.h"
+#include "curio/dialogue/dialogue.h"
+
+namespace {
+
+using namespace curio::dialogue;
+
+constexpr int kCorpusSize = 1200;
+
+struct Fixture {
+  std::vector<CorpusItem> corpus;
+  std::vector<DialogueState> prepared;  // one state per item, in its context
+};
+
+const Fixture& Get() {
+  static const Fixture f = [] {
+    Fixture x;
+    auto corpus = GenerateCorpus({.seed = 20261213, .size = kCorpusSize});
+    auto base = DialogueState::Create();
+    if (!corpus.has_value() || !base.has_value()) {
+      std::fprintf(stderr, "bench_dialogue: cannot set up: %s\n",
+                   (corpus.has_value() ? base.error() : corpus.error()).ToString().c_str());
+      std::abort();
+    }
+    x.corpus = std::move(corpus).value();
+    for (const auto& item : x.corpus) {
+      DialogueState s = *base;
+      PrepareState(item, s);
+      x.prepared.push_back(std::move(s));
+    }
+    return x;
+  }();
+  return f;
+}
+
+// Full recognition: tokenise, parse, build observations, least-cost proof, read back.
+void BM_Interpret_Corpus(benchmark::State& st) {
+  const Fixture& f = Get();
+  std::vector<DialogueState> states = f.prepared;
+  std::size_t i = 0;
+  std::int64_t failures = 0;
+  for (auto _ : st) {
+    if (i == states.size()) {
+      st.PauseTiming();
+      states = f.prepared;
+      i = 0;
+      st.ResumeTiming();
+    }
+    auto r = Interpret(f.corpus[i].utterance, states[i]);
+    failures += r.has_value() ? 0 : 1;
+    benchmark::DoNotOptimize(r);
+    ++i;
+  }
+  st.counters["not_understood"] = static_cast<double>(failures);
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_Interpret_Corpus)->Unit(benchmark::kMicrosecond);
+
+// Baseline: the parser alone (no abduction).
+void BM_Parse_Corpus(benchmark::State& st) {
+  const Fixture& f = Get();
+  std::size_t i = 0;
+  for (auto _ : st) {
+    auto r = ParseUtterance(f.corpus[i].utterance, f.prepared[i]);
+    benchmark::DoNotOptimize(r);
+    i = (i + 1) % f.corpus.size();
+  }
+  st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_Parse_Corpus)->Unit(benchmark::kMicrosecond);
+
+// Realisation of "Is the Pepsi can blue?" (reference choice by abduction).
+void BM_Realise_AskThisPolar(benchmark::State& st) {
+  const Fixture& f = Get();
+  DialogueState s = f.prepared.front();
+  const RobotIntention in{.act = RobotAct::kAskThisPolar,
+                          .feature = ConceptSet::kColour,
+                          .value = "blue",
+                          .target = ObjectView{"o2", {{ConceptSet::kType, "pepsi can", 0.8}}},
+                          .distractors = {ObjectView{"o3", {{ConceptSet::kType, "mug", 0.7}}}}};
+  for (auto _ : st) {
+    auto r = Realise(in, s);
+    benchmark::DoNotOptimize(r);
+  }
+}
+BENCHMARK(BM_Realise_AskThisPolar)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
