@@ -31,8 +31,10 @@ Literal Lit(std::string predicate, std::vector<Term> args) {
 
 Result<Proof> BestProof(const IntentionRules& rules, const Problem& problem,
                         const std::string& what) {
+  std::set<std::string> roots;
+  for (const auto& o : problem.observations) roots.insert(o.literal.predicate);
   CURIO_ASSIGN_OR_RETURN(abduction::AbductionResult r,
-                         abduction::Abduce(rules.options, rules.kb, problem));
+                         abduction::Abduce(rules.options, rules.Relevant(roots), problem));
   if (!r.summary.usable || r.proofs.empty())
     return InvalidData(fmt::format("not understood: no intention rule explains {} ({})", what,
                                    r.summary.message));
@@ -40,6 +42,36 @@ Result<Proof> BestProof(const IntentionRules& rules, const Problem& problem,
 }
 
 }  // namespace internal
+
+const abduction::KnowledgeBase& IntentionRules::Relevant(const std::set<std::string>& roots) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = relevant_.find(roots);
+  if (it != relevant_.end()) return it->second;
+  std::set<std::string> reached = roots;
+  std::vector<std::string> todo(roots.begin(), roots.end());
+  std::vector<char> used(kb.rules.size(), 0);
+  while (!todo.empty()) {
+    const std::string pred = todo.back();
+    todo.pop_back();
+    for (std::size_t i = 0; i < kb.rules.size(); ++i) {
+      const auto& rule = kb.rules[i];
+      if (used[i] != 0) continue;
+      const bool heads = std::any_of(rule.head.begin(), rule.head.end(),
+                                     [&](const Literal& h) { return h.predicate == pred; });
+      if (!heads) continue;
+      used[i] = 1;
+      for (const auto& a : rule.body)
+        if (!a.literal.IsBuiltin() && reached.insert(a.literal.predicate).second)
+          todo.push_back(a.literal.predicate);
+    }
+  }
+  abduction::KnowledgeBase sub;
+  for (std::size_t i = 0; i < kb.rules.size(); ++i)
+    if (used[i] != 0) sub.rules.push_back(kb.rules[i]);
+  for (const auto& f : kb.facts)
+    if (reached.count(f.predicate) != 0) sub.facts.push_back(f);
+  return relevant_.emplace(roots, std::move(sub)).first->second;
+}
 
 namespace {
 
@@ -524,9 +556,15 @@ Result<std::vector<Intention>> InterpretAll(std::string_view utterance, Dialogue
 
 Result<Intention> Interpret(std::string_view utterance, DialogueState& state) {
   CURIO_ASSIGN_OR_RETURN(LogicalForm lf, ParseUtterance(utterance, state));
+  const std::vector<Act> acts = GroupActs(lf);
+  if (acts.size() == 1) {  // the common case: no copy of the state is needed
+    CURIO_ASSIGN_OR_RETURN(Intention in, InterpretAct(acts[0], ActForm(acts[0]), state));
+    Commit(in, state);
+    return in;
+  }
   DialogueState work = state;
   std::optional<Intention> result;
-  for (const Act& act : GroupActs(lf)) {
+  for (const Act& act : acts) {
     CURIO_ASSIGN_OR_RETURN(Intention in, InterpretAct(act, ActForm(act), work));
     if (result && !Merge(*result, in))
       return InvalidData(fmt::format(

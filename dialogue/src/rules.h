@@ -4,6 +4,9 @@
 // Private: the loaded intention rules (an abduction knowledge base) and the abduction options
 // used for every dialogue act.
 
+#include <map>
+#include <mutex>
+#include <set>
 #include <string>
 
 #include "curio/abduction/abduce.h"
@@ -17,6 +20,15 @@ class IntentionRules {
   abduction::KnowledgeBase kb;
   abduction::AbductionOptions options;
   std::string path;
+
+  /// The rules and facts reachable by backchaining from the `roots` predicates (the others
+  /// cannot take part in a proof). The engine compiles its KB on every query, so each act kind
+  /// compiles only the few rules it can use; cached per root set, thread-safe.
+  const abduction::KnowledgeBase& Relevant(const std::set<std::string>& roots) const;
+
+ private:
+  mutable std::mutex mutex_;
+  mutable std::map<std::set<std::string>, abduction::KnowledgeBase> relevant_;
 };
 
 namespace internal {
