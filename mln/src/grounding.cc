@@ -435,14 +435,21 @@ class Grounder {
         return Status::Ok();
     while (true) {
       std::string name = f.text;
+      Formula instance;
+      if (!plus_vars.empty()) instance = f;
       for (std::size_t k = 0; k < plus_vars.size(); ++k) {
         const int v = plus_vars[k];
         const int c = mln_.types()[static_cast<std::size_t>(f.var_types[static_cast<std::size_t>(v)])].constants[idx[k]];
         env[static_cast<std::size_t>(v)] = c;
-        name += fmt::format("{}{}={}", k ? "," : " [", f.var_names[static_cast<std::size_t>(v)],
-                            mln_.constant_names()[static_cast<std::size_t>(c)]);
+        for (FormulaNode& n : instance.nodes)
+          for (Term& t : n.terms)
+            if (t.is_variable && t.id == v) {
+              t.is_variable = false;
+              t.per_constant = false;
+              t.id = c;
+            }
       }
-      if (!plus_vars.empty()) name += "]";
+      if (!plus_vars.empty()) name = mln_.FormulaString(instance);
       int param = -1;
       if (!f.hard && f.weight_variable < 0) {
         param = static_cast<int>(net_.parameters.size());

@@ -61,6 +61,7 @@ struct ExactOut {
   std::vector<double> p;          // per local atom
   std::vector<double> clause_p;   // per local clause (optional)
   std::vector<std::int8_t> best;  // MAP world
+  double log_z = 0.0;
   double best_logw = -std::numeric_limits<double>::infinity();
 };
 
@@ -137,6 +138,7 @@ Result<ExactOut> Exact(const Problem& p, bool want_clauses) {
   if (!any || z <= 0.0L)
     return FailedPrecondition(fmt::format("hard constraints are unsatisfiable: no world of a "
                                           "{}-atom component satisfies them", n));
+  out.log_z = static_cast<double>(shift + std::log(z));
   out.p.resize(static_cast<std::size_t>(n));
   for (int a = 0; a < n; ++a) out.p[static_cast<std::size_t>(a)] = static_cast<double>(sum[static_cast<std::size_t>(a)] / z);
   out.clause_p.resize(csum.size());
@@ -160,6 +162,27 @@ class Sampler {
     keep_prob_.resize(static_cast<std::size_t>(p.num_clauses()));
     for (int c = 0; c < p.num_clauses(); ++c)
       keep_prob_[static_cast<std::size_t>(c)] = 1.0 - std::exp(-std::fabs(p.weight[static_cast<std::size_t>(c)]));
+    // Neighbours (atoms sharing a clause, outside blocks) for the pair moves.
+    nstart_.assign(static_cast<std::size_t>(p.n) + 1, 0);
+    std::vector<int> mark(static_cast<std::size_t>(p.n), -1);
+    for (int a = 0; a < p.n; ++a) {
+      nstart_[static_cast<std::size_t>(a)] = static_cast<int>(nbr_.size());
+      if (p.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
+      mark[static_cast<std::size_t>(a)] = a;
+      for (int sign = 0; sign < 2; ++sign) {
+        const int l = 2 * a + sign;
+        for (int k = p.ostart[static_cast<std::size_t>(l)]; k < p.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
+          const int c = p.occ[static_cast<std::size_t>(k)];
+          for (int j = p.cstart[static_cast<std::size_t>(c)]; j < p.cstart[static_cast<std::size_t>(c) + 1]; ++j) {
+            const int b = p.lits[static_cast<std::size_t>(j)] >> 1;
+            if (mark[static_cast<std::size_t>(b)] == a || p.atom_block[static_cast<std::size_t>(b)] >= 0) continue;
+            mark[static_cast<std::size_t>(b)] = a;
+            nbr_.push_back(b);
+          }
+        }
+      }
+    }
+    nstart_[static_cast<std::size_t>(p.n)] = static_cast<int>(nbr_.size());
   }
 
   Status Start(const std::vector<std::int8_t>* warm) {
@@ -181,7 +204,23 @@ class Sampler {
       const int a = static_cast<int>(rng_.UniformInt(static_cast<std::uint64_t>(p_.n)));
       const int b = p_.atom_block[static_cast<std::size_t>(a)];
       if (b < 0) {
-        if (FlipKeepsM(a)) s_.Flip(p_, a);
+        const int deg = nstart_[static_cast<std::size_t>(a) + 1] - nstart_[static_cast<std::size_t>(a)];
+        if (deg == 0 || rng_.Bernoulli(0.5)) {
+          if (FlipKeepsM(a)) s_.Flip(p_, a);
+          continue;
+        }
+        // Pair move: flip a and a random neighbour together. P({a,b}) = (1/n)(1/deg a + 1/deg b)
+        // is symmetric, so the move keeps the uniform distribution on SAT(M) invariant; it lets
+        // the walk cross hard pairwise constraints (a v b, !a v !b) that single flips cannot.
+        const int nb = nbr_[static_cast<std::size_t>(nstart_[static_cast<std::size_t>(a)] + static_cast<int>(rng_.UniformInt(static_cast<std::uint64_t>(deg))))];
+        TouchAtom(a);
+        TouchAtom(nb);
+        s_.Flip(p_, a);
+        s_.Flip(p_, nb);
+        if (!(AtomClausesOk(a) && AtomClausesOk(nb))) {
+          s_.Flip(p_, nb);
+          s_.Flip(p_, a);
+        }
         continue;
       }
       const auto& mem = p_.blocks[static_cast<std::size_t>(b)];
@@ -208,47 +247,15 @@ class Sampler {
   void GibbsSweep() {
     for (int a = 0; a < p_.n; ++a) {
       if (p_.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
-      // log-odds of x_a = 1 vs 0 given the rest
-      double delta = 0.0;  // logw(flipped) - logw(current)
       bool flipped_violates = false;
-      const int cur = s_.x[static_cast<std::size_t>(a)];
-      const int true_lit = 2 * a + (cur ? 0 : 1);
-      for (int k = p_.ostart[static_cast<std::size_t>(true_lit)]; k < p_.ostart[static_cast<std::size_t>(true_lit) + 1]; ++k) {
-        const int c = p_.occ[static_cast<std::size_t>(k)];
-        if (s_.ntrue[static_cast<std::size_t>(c)] == 1) {
-          if (p_.hard[static_cast<std::size_t>(c)]) flipped_violates = true;
-          else delta -= p_.weight[static_cast<std::size_t>(c)];
-        }
-      }
-      const int false_lit = true_lit ^ 1;
-      for (int k = p_.ostart[static_cast<std::size_t>(false_lit)]; k < p_.ostart[static_cast<std::size_t>(false_lit) + 1]; ++k) {
-        const int c = p_.occ[static_cast<std::size_t>(k)];
-        if (s_.ntrue[static_cast<std::size_t>(c)] == 0 && !p_.hard[static_cast<std::size_t>(c)])
-          delta += p_.weight[static_cast<std::size_t>(c)];
-      }
+      const double delta = FlipDelta(a, flipped_violates);
       if (flipped_violates) continue;
-      const double p_flip = 1.0 / (1.0 + std::exp(-delta));
-      if (rng_.Uniform() < p_flip) s_.Flip(p_, a);
+      if (rng_.Uniform() < 1.0 / (1.0 + std::exp(-delta))) s_.Flip(p_, a);
     }
     for (std::size_t b = 0; b < p_.blocks.size(); ++b) {
+      BlockConditional(b);
       const auto& mem = p_.blocks[b];
       const int t = s_.block_true[b];
-      logw_.assign(mem.size(), 0.0);
-      for (std::size_t i = 0; i < mem.size(); ++i) {
-        if (mem[i] == t) continue;
-        const double base = SoftScoreAround(t, mem[i]);
-        s_.Flip(p_, t);
-        s_.Flip(p_, mem[i]);
-        const bool ok = HardOkAround(t, mem[i]);
-        const double after = SoftScoreAround(t, mem[i]);
-        s_.Flip(p_, mem[i]);
-        s_.Flip(p_, t);
-        logw_[i] = ok ? after - base : -std::numeric_limits<double>::infinity();
-      }
-      double mx = -std::numeric_limits<double>::infinity();
-      for (double v : logw_) mx = std::max(mx, v);
-      probs_.resize(mem.size());
-      for (std::size_t i = 0; i < mem.size(); ++i) probs_[i] = std::exp(logw_[i] - mx);
       const std::size_t pick = rng_.Categorical(probs_);
       if (mem[pick] != t) {
         s_.Flip(p_, t);
@@ -257,7 +264,74 @@ class Sampler {
     }
   }
 
+  // logw(x with a flipped) - logw(x); sets `flipped_violates` if the flip breaks a hard clause.
+  double FlipDelta(int a, bool& flipped_violates) const {
+    double delta = 0.0;
+    const int cur = s_.x[static_cast<std::size_t>(a)];
+    const int true_lit = 2 * a + (cur ? 0 : 1);
+    for (int k = p_.ostart[static_cast<std::size_t>(true_lit)]; k < p_.ostart[static_cast<std::size_t>(true_lit) + 1]; ++k) {
+      const int c = p_.occ[static_cast<std::size_t>(k)];
+      if (s_.ntrue[static_cast<std::size_t>(c)] == 1) {
+        if (p_.hard[static_cast<std::size_t>(c)]) flipped_violates = true;
+        else delta -= p_.weight[static_cast<std::size_t>(c)];
+      }
+    }
+    const int false_lit = true_lit ^ 1;
+    for (int k = p_.ostart[static_cast<std::size_t>(false_lit)]; k < p_.ostart[static_cast<std::size_t>(false_lit) + 1]; ++k) {
+      const int c = p_.occ[static_cast<std::size_t>(k)];
+      if (s_.ntrue[static_cast<std::size_t>(c)] == 0 && !p_.hard[static_cast<std::size_t>(c)])
+        delta += p_.weight[static_cast<std::size_t>(c)];
+    }
+    return delta;
+  }
+
+  // probs_[i] = P(member i is the true one | rest of the state).
+  void BlockConditional(std::size_t b) {
+    const auto& mem = p_.blocks[b];
+    const int t = s_.block_true[b];
+    logw_.assign(mem.size(), 0.0);
+    for (std::size_t i = 0; i < mem.size(); ++i) {
+      if (mem[i] == t) continue;
+      const double base = SoftScoreAround(t, mem[i]);
+      s_.Flip(p_, t);
+      s_.Flip(p_, mem[i]);
+      const bool ok = HardOkAround(t, mem[i]);
+      const double after = SoftScoreAround(t, mem[i]);
+      s_.Flip(p_, mem[i]);
+      s_.Flip(p_, t);
+      logw_[i] = ok ? after - base : -std::numeric_limits<double>::infinity();
+    }
+    double mx = -std::numeric_limits<double>::infinity();
+    for (double v : logw_) mx = std::max(mx, v);
+    probs_.resize(mem.size());
+    double z = 0.0;
+    for (std::size_t i = 0; i < mem.size(); ++i) z += (probs_[i] = std::exp(logw_[i] - mx));
+    for (double& v : probs_) v /= z;
+  }
+
   State& state() { return s_; }
+
+  // Adds P(x_a = 1 | rest) for every atom (Rao-Blackwellised estimate; Gelfand & Smith 1990).
+  void AccumulateConditionals(std::vector<double>& acc) {
+    for (int a = 0; a < p_.n; ++a) {
+      if (p_.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
+      bool flipped_violates = false;
+      const double delta = FlipDelta(a, flipped_violates);
+      const int cur = s_.x[static_cast<std::size_t>(a)];
+      double p1;
+      if (flipped_violates) p1 = cur;
+      else {
+        const double pf = 1.0 / (1.0 + std::exp(-delta));  // P(flipped value)
+        p1 = cur ? 1.0 - pf : pf;
+      }
+      acc[static_cast<std::size_t>(a)] += p1;
+    }
+    for (std::size_t b = 0; b < p_.blocks.size(); ++b) {
+      BlockConditional(b);
+      const auto& mem = p_.blocks[b];
+      for (std::size_t i = 0; i < mem.size(); ++i) acc[static_cast<std::size_t>(mem[i])] += probs_[i];
+    }
+  }
 
  private:
   // Records the start-of-step selection of every clause of atom a (before any change).
@@ -347,6 +421,7 @@ class Sampler {
   std::vector<long> stamp_;
   std::vector<std::int8_t> inm_;
   std::vector<double> keep_prob_, logw_, probs_;
+  std::vector<int> nstart_, nbr_;
 };
 
 Result<ChainOut> RunChain(const Problem& p, const InferenceOptions& o, Method method, Rng rng,
@@ -362,7 +437,8 @@ Result<ChainOut> RunChain(const Problem& p, const InferenceOptions& o, Method me
     else sampler.McSatStep();
     if (it < o.burn_in) continue;
     const State& s = sampler.state();
-    for (int a = 0; a < p.n; ++a) out.count[static_cast<std::size_t>(a)] += s.x[static_cast<std::size_t>(a)];
+    if (o.rao_blackwell) sampler.AccumulateConditionals(out.count);
+    else for (int a = 0; a < p.n; ++a) out.count[static_cast<std::size_t>(a)] += s.x[static_cast<std::size_t>(a)];
     if (keep_trace) out.trace.insert(out.trace.end(), s.x.begin(), s.x.end());
     for (std::size_t c = 0; c < out.clause_count.size(); ++c) out.clause_count[c] += s.ntrue[c] > 0 ? 1.0 : 0.0;
   }
@@ -481,6 +557,20 @@ Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& option
       out.clause_probability[static_cast<std::size_t>(c)] = sat ? 1.0 : 0.0;
     }
   }
+  {
+    std::vector<char> in_comp(static_cast<std::size_t>(net.num_clauses()), 0);
+    for (const Problem& p : comps) for (int c : p.clause_global) in_comp[static_cast<std::size_t>(c)] = 1;
+    for (int c = 0; c < net.num_clauses(); ++c) {
+      if (in_comp[static_cast<std::size_t>(c)] || net.hard[static_cast<std::size_t>(c)]) continue;
+      bool sat = false;
+      for (int k = net.clause_start[static_cast<std::size_t>(c)]; k < net.clause_start[static_cast<std::size_t>(c) + 1]; ++k) {
+        const int l = net.lits[static_cast<std::size_t>(k)];
+        const int v = values[static_cast<std::size_t>(LitAtom(l))];
+        if (v >= 0 && (v == 1) != LitNegated(l)) sat = true;
+      }
+      if (sat) out.log_partition += net.weight[static_cast<std::size_t>(c)];
+    }
+  }
   const int chains = options.chains;
   if (warm && warm->chain_state.size() != static_cast<std::size_t>(chains)) warm->chain_state.assign(static_cast<std::size_t>(chains), {});
   Rng root(options.seed);
@@ -501,10 +591,12 @@ Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& option
       CURIO_ASSIGN_OR_RETURN(ExactOut e, Exact(p, options.keep_clause_probabilities));
       for (int a = 0; a < p.n; ++a) out.probability[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] = e.p[static_cast<std::size_t>(a)];
       for (std::size_t c = 0; c < e.clause_p.size(); ++c) out.clause_probability[static_cast<std::size_t>(p.clause_global[c])] = e.clause_p[c];
+      out.log_partition += e.log_z;
       ++out.summary.exact_components;
       used_exact = true;
       continue;
     }
+    out.log_partition = kNaN;
     const Method m = options.method == Method::kGibbs ? Method::kGibbs : Method::kMcSat;
     (m == Method::kGibbs ? used_gibbs : used_mcsat) = true;
     ++out.summary.sampled_components;

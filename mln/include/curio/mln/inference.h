@@ -35,6 +35,9 @@ struct InferenceOptions {
   int map_tries = 3;
   int map_flips = 200'000;
   double map_noise = 0.2;
+  /// Estimate marginals by averaging P(x_a | Markov blanket) over the samples instead of the
+  /// indicators (Rao-Blackwellisation): same limit, lower variance.
+  bool rao_blackwell = true;
   bool keep_clause_probabilities = false;  // needed by discriminative learning
   ProgressFn progress;
   Status Validate() const;
@@ -58,6 +61,9 @@ struct InferenceSummary {
 struct Marginals {
   std::vector<double> probability;       // per atom of the network
   std::vector<double> clause_probability;  // P(clause satisfied) if requested
+  /// log Z of the free atoms given the evidence, including the weights of the soft clauses the
+  /// evidence decides (NaN unless every component was solved exactly).
+  double log_partition = 0.0;
   InferenceSummary summary;
 };
 

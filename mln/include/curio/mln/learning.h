@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+// Weight learning (Richardson & Domingos 2006 §5; Lowd & Domingos 2007): generative
+// pseudo-log-likelihood (Besag 1975; block-wise for exactly-one blocks) and discriminative
+// conditional log-likelihood of the query predicates, both maximised with L-BFGS
+// (ceres::GradientProblemSolver) under a Gaussian prior N(mean, stddev^2) on every weight.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "curio/core/result.h"
+#include "curio/mln/grounding.h"
+#include "curio/mln/inference.h"
+#include "curio/mln/model.h"
+
+namespace curio::mln {
+
+enum class LearningMethod : std::uint8_t { kPseudoLikelihood, kDiscriminative };
+
+struct LearningOptions {
+  LearningMethod method = LearningMethod::kPseudoLikelihood;
+  double prior_mean = 0.0;
+  double prior_stddev = 2.0;  // <= 0: no prior
+  int max_iterations = 200;
+  double gradient_tolerance = 1e-8;
+  /// Start from the weights in the file (true) or from 0 (false).
+  bool start_from_file = true;
+  /// Discriminative: exact inference per component (components must have at most
+  /// inference.exact_max_atoms free atoms).
+  InferenceOptions inference;
+  GroundingOptions grounding;
+  Status Validate() const;
+};
+
+struct LearningResult {
+  std::vector<double> weights;             // per parameter (formula or template instance)
+  std::vector<std::string> parameter_name; // formula text (template constants substituted)
+  std::vector<int> parameter_formula;
+  double initial_objective = 0.0;          // negative (pseudo-)log-likelihood + prior term
+  double objective = 0.0;
+  int iterations = 0;
+  bool converged = false;
+  double seconds = 0.0;
+};
+
+/// Learns the weights of the soft formulas of `mln` from the training world `db` (closed world:
+/// atoms not listed are false). `query_predicates` are the non-evidence predicates for the
+/// discriminative objective (ignored by PLL, which scores every atom).
+Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
+                                    const std::vector<int>& query_predicates,
+                                    const LearningOptions& options);
+
+/// The model as .mln text with the learned weights (declarations, then one line per parameter;
+/// hard formulas kept).
+std::string WriteLearnedMln(const Mln& mln, const LearningResult& result);
+
+}  // namespace curio::mln

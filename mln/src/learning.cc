@@ -1,0 +1,287 @@
+// SPDX-License-Identifier: MIT
+// Weight learning with L-BFGS (ceres::GradientProblemSolver, line search, LBFGS direction).
+//  * PLL (Richardson & Domingos 2006, eq. 5-6): sum over atoms (or exactly-one blocks, as one
+//    categorical variable) of log P(x_l | MB(x_l)); gradient n_i(x) - E_{x_l}[n_i].
+//  * Discriminative CLL (Singla & Domingos 2005, eq. 2): log P(y | e) with gradient
+//    n_i(x, y) - E_w[n_i(x, y)], expectations and log Z by exact enumeration per component.
+// Objective = -(log-likelihood) + sum_i (w_i - mu)^2 / (2 sigma^2).
+#include "curio/mln/learning.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <memory>
+
+#include "curio/core/timer.h"
+
+namespace curio::mln {
+
+Status LearningOptions::Validate() const {
+  if (max_iterations < 1)
+    return InvalidArgument(fmt::format("LearningOptions::max_iterations = {}; must be >= 1", max_iterations));
+  if (!std::isfinite(prior_mean)) return InvalidArgument("LearningOptions::prior_mean must be finite");
+  if (!std::isfinite(prior_stddev)) return InvalidArgument("LearningOptions::prior_stddev must be finite");
+  if (!(gradient_tolerance > 0.0))
+    return InvalidArgument(fmt::format("LearningOptions::gradient_tolerance = {}; must be > 0", gradient_tolerance));
+  CURIO_RETURN_IF_ERROR(inference.Validate());
+  return grounding.Validate();
+}
+
+namespace {
+
+// Clause c's weight as a function of the parameters: sum_k coef_k * theta[param_k] (+ const).
+struct Objective {
+  const GroundNetwork* net = nullptr;
+  std::vector<std::int8_t> world;  // training values per atom
+  double mu = 0, sigma = 0;
+  // PLL
+  std::vector<std::vector<int>> atom_clauses;
+  std::vector<int> atom_block;
+  // discriminative
+  GroundNetwork* work = nullptr;  // copy with query atoms unknown
+  InferenceOptions inference;
+  mutable Status error;
+
+  bool Sat(int c, int changed_a = -1, int changed_v = -1, int changed_b = -1, int changed_bv = -1) const {
+    for (int k = net->clause_start[static_cast<std::size_t>(c)]; k < net->clause_start[static_cast<std::size_t>(c) + 1]; ++k) {
+      const int l = net->lits[static_cast<std::size_t>(k)];
+      const int a = LitAtom(l);
+      int v = world[static_cast<std::size_t>(a)];
+      if (a == changed_a) v = changed_v;
+      if (a == changed_b) v = changed_bv;
+      if ((v == 1) != LitNegated(l)) return true;
+    }
+    return false;
+  }
+  double Prior(const double* theta, double* grad, std::size_t n) const {
+    if (sigma <= 0) return 0.0;
+    double f = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = theta[i] - mu;
+      f += d * d / (2 * sigma * sigma);
+      if (grad) grad[i] += d / (sigma * sigma);
+    }
+    return f;
+  }
+  void AddClauseGrad(int c, double scale, double* grad) const {
+    for (int k = net->term_start[static_cast<std::size_t>(c)]; k < net->term_start[static_cast<std::size_t>(c) + 1]; ++k)
+      grad[net->term_param[static_cast<std::size_t>(k)]] += scale * net->term_coef[static_cast<std::size_t>(k)];
+  }
+  double Weight(int c, const double* theta) const {
+    const int b = net->term_start[static_cast<std::size_t>(c)], e = net->term_start[static_cast<std::size_t>(c) + 1];
+    if (b == e) return net->weight[static_cast<std::size_t>(c)];
+    double w = 0;
+    for (int k = b; k < e; ++k) w += net->term_coef[static_cast<std::size_t>(k)] * theta[net->term_param[static_cast<std::size_t>(k)]];
+    return w;
+  }
+
+  // Negative PLL. Each free variable: an atom outside blocks, or a block (categorical).
+  double NegPll(const double* theta, double* grad) const {
+    double f = 0;
+    const int na = net->num_atoms();
+    std::vector<double> score, prob;
+    auto variable = [&](const std::vector<std::pair<int, int>>& options_pairs, const std::vector<int>& clauses, int observed) {
+      // options_pairs[j] = (atom set true, atom set false) describing alternative j.
+      const std::size_t m = options_pairs.size();
+      score.assign(m, 0.0);
+      std::vector<char> allowed(m, 1);
+      for (std::size_t j = 0; j < m; ++j)
+        for (int c : clauses) {
+          const bool s = Sat(c, options_pairs[j].first, 1, options_pairs[j].second, 0);
+          if (net->hard[static_cast<std::size_t>(c)]) { if (!s) allowed[j] = 0; continue; }
+          if (s) score[j] += Weight(c, theta);
+        }
+      if (!allowed[static_cast<std::size_t>(observed)]) return;  // training world violates a hard clause
+      double mx = -1e300;
+      for (std::size_t j = 0; j < m; ++j) if (allowed[j]) mx = std::max(mx, score[j]);
+      double z = 0;
+      prob.assign(m, 0.0);
+      for (std::size_t j = 0; j < m; ++j) if (allowed[j]) { prob[j] = std::exp(score[j] - mx); z += prob[j]; }
+      for (double& p : prob) p /= z;
+      f -= score[static_cast<std::size_t>(observed)] - mx - std::log(z);
+      if (!grad) return;
+      for (int c : clauses) {
+        if (net->hard[static_cast<std::size_t>(c)]) continue;
+        double expected = 0;
+        for (std::size_t j = 0; j < m; ++j)
+          if (prob[j] > 0 && Sat(c, options_pairs[j].first, 1, options_pairs[j].second, 0)) expected += prob[j];
+        const double observed_sat = Sat(c, options_pairs[static_cast<std::size_t>(observed)].first, 1,
+                                        options_pairs[static_cast<std::size_t>(observed)].second, 0) ? 1.0 : 0.0;
+        AddClauseGrad(c, -(observed_sat - expected), grad);
+      }
+    };
+    std::vector<std::pair<int, int>> alts;
+    for (int a = 0; a < na; ++a) {
+      if (atom_block[static_cast<std::size_t>(a)] >= 0) continue;
+      alts = {{-1, a}, {a, -1}};  // alternative 0: a false; 1: a true
+      variable(alts, atom_clauses[static_cast<std::size_t>(a)], world[static_cast<std::size_t>(a)] == 1 ? 1 : 0);
+    }
+    for (const auto& block : net->blocks) {
+      int t = -1;
+      for (int a : block) if (world[static_cast<std::size_t>(a)] == 1) t = a;
+      if (t < 0) continue;  // training world violates the block: skip it
+      alts.clear();
+      std::vector<int> clauses;
+      int observed = 0;
+      for (std::size_t j = 0; j < block.size(); ++j) {
+        alts.emplace_back(block[j], block[j] == t ? -1 : t);
+        if (block[j] == t) observed = static_cast<int>(j);
+        const auto& ac = atom_clauses[static_cast<std::size_t>(block[j])];
+        clauses.insert(clauses.end(), ac.begin(), ac.end());
+      }
+      std::sort(clauses.begin(), clauses.end());
+      clauses.erase(std::unique(clauses.begin(), clauses.end()), clauses.end());
+      variable(alts, clauses, observed);
+    }
+    return f;
+  }
+
+  bool NegCll(const double* theta, double* grad, double* f) const {
+    for (std::size_t i = 0; i < work->parameters.size(); ++i) work->parameters[i] = theta[i];
+    work->ApplyParameters();
+    InferenceOptions o = inference;
+    o.method = Method::kExact;
+    o.keep_clause_probabilities = true;
+    auto m = Infer(*work, o);
+    if (!m.ok()) {
+      error = m.status();
+      return false;
+    }
+    double numer = 0;
+    for (int c = 0; c < net->num_clauses(); ++c) {
+      if (net->hard[static_cast<std::size_t>(c)]) continue;
+      const bool s = Sat(c);
+      if (s) numer += Weight(c, theta);
+      if (grad) AddClauseGrad(c, -((s ? 1.0 : 0.0) - m->clause_probability[static_cast<std::size_t>(c)]), grad);
+    }
+    *f = -(numer - m->log_partition);
+    return true;
+  }
+};
+
+class Function : public ceres::FirstOrderFunction {
+ public:
+  Function(const Objective* o, bool discriminative, int n) : o_(o), disc_(discriminative), n_(n) {}
+  bool Evaluate(const double* theta, double* cost, double* gradient) const override {
+    if (gradient) std::fill(gradient, gradient + n_, 0.0);
+    double f = 0;
+    if (disc_) {
+      if (!o_->NegCll(theta, gradient, &f)) return false;
+    } else {
+      f = o_->NegPll(theta, gradient);
+    }
+    f += o_->Prior(theta, gradient, static_cast<std::size_t>(n_));
+    *cost = f;
+    return std::isfinite(f);
+  }
+  int NumParameters() const override { return n_; }
+
+ private:
+  const Objective* o_;
+  bool disc_;
+  int n_;
+};
+
+}  // namespace
+
+Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
+                                    const std::vector<int>& query_predicates,
+                                    const LearningOptions& options) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  Timer timer;
+  const bool disc = options.method == LearningMethod::kDiscriminative;
+  if (disc && query_predicates.empty())
+    return InvalidArgument("discriminative learning needs the query predicates");
+  // Training network: every atom of the learned predicates is a variable of the objective, so
+  // their evidence must not prune clauses (dynamic); values come from the training world.
+  GroundingOptions g = options.grounding;
+  std::vector<char> is_query(mln.predicates().size(), 0);
+  for (int p : query_predicates) is_query[static_cast<std::size_t>(p)] = 1;
+  for (std::size_t p = 0; p < mln.predicates().size(); ++p) {
+    if (disc && !is_query[p]) continue;
+    g.dynamic_predicates.push_back(static_cast<int>(p));
+    g.closed_world.push_back(static_cast<int>(p));
+  }
+  g.query_predicates = query_predicates;
+  // Closed-world marks of query predicates are fine for training: the world is complete.
+  if (disc) g.closed_world.clear();
+  CURIO_ASSIGN_OR_RETURN(GroundNetwork net, Ground(mln, db, g));
+  Objective obj;
+  obj.net = &net;
+  obj.mu = options.prior_mean;
+  obj.sigma = options.prior_stddev;
+  obj.world.resize(static_cast<std::size_t>(net.num_atoms()));
+  for (int a = 0; a < net.num_atoms(); ++a) obj.world[static_cast<std::size_t>(a)] = net.atom_value[static_cast<std::size_t>(a)] == 1 ? 1 : 0;
+  obj.atom_clauses.resize(static_cast<std::size_t>(net.num_atoms()));
+  for (int c = 0; c < net.num_clauses(); ++c)
+    for (int k = net.clause_start[static_cast<std::size_t>(c)]; k < net.clause_start[static_cast<std::size_t>(c) + 1]; ++k)
+      obj.atom_clauses[static_cast<std::size_t>(LitAtom(net.lits[static_cast<std::size_t>(k)]))].push_back(c);
+  obj.atom_block.assign(static_cast<std::size_t>(net.num_atoms()), -1);
+  for (std::size_t b = 0; b < net.blocks.size(); ++b)
+    for (int a : net.blocks[b]) obj.atom_block[static_cast<std::size_t>(a)] = static_cast<int>(b);
+  GroundNetwork work;
+  if (disc) {
+    work = net;
+    for (int a = 0; a < work.num_atoms(); ++a)
+      if (is_query[static_cast<std::size_t>(work.atom_predicate[static_cast<std::size_t>(a)])]) work.atom_value[static_cast<std::size_t>(a)] = -1;
+    obj.work = &work;
+    obj.inference = options.inference;
+  }
+  const int n = static_cast<int>(net.parameters.size());
+  LearningResult r;
+  r.parameter_name = net.parameter_name;
+  r.parameter_formula = net.parameter_formula;
+  r.weights = net.parameters;
+  if (!options.start_from_file) std::fill(r.weights.begin(), r.weights.end(), 0.0);
+  if (n == 0) {
+    r.converged = true;
+    r.seconds = timer.ElapsedSeconds();
+    return r;
+  }
+  ceres::GradientProblem problem(new Function(&obj, disc, n));
+  ceres::GradientProblemSolver::Options so;
+  so.line_search_direction_type = ceres::LBFGS;
+  so.max_num_iterations = options.max_iterations;
+  so.gradient_tolerance = options.gradient_tolerance;
+  so.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(so, problem, r.weights.data(), &summary);
+  if (!obj.error.ok()) return obj.error;
+  if (summary.termination_type == ceres::FAILURE)
+    return Internal("L-BFGS failed: " + summary.message);
+  r.initial_objective = summary.initial_cost;
+  r.objective = summary.final_cost;
+  r.iterations = static_cast<int>(summary.iterations.size());
+  r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.seconds = timer.ElapsedSeconds();
+  return r;
+}
+
+std::string WriteLearnedMln(const Mln& mln, const LearningResult& result) {
+  std::string out = "// weights learned by curio mln learn\n";
+  for (const TypeInfo& t : mln.types()) {
+    if (!t.declared) continue;
+    out += t.name + " = {";
+    for (std::size_t i = 0; i < t.constants.size(); ++i)
+      out += (i ? ", " : "") + mln.constant_names()[static_cast<std::size_t>(t.constants[i])];
+    out += "}\n";
+  }
+  out += "\n";
+  for (const PredicateInfo& p : mln.predicates()) {
+    out += (p.closed_world ? "*" : "") + p.name + "(";
+    for (std::size_t i = 0; i < p.arg_types.size(); ++i)
+      out += (i ? ", " : "") + mln.types()[static_cast<std::size_t>(p.arg_types[i])].name +
+             (static_cast<int>(i) == p.block_arg ? "!" : "");
+    out += ")\n";
+  }
+  out += "\n";
+  for (std::size_t i = 0; i < result.weights.size(); ++i)
+    out += fmt::format("{:.6f}  {}\n", result.weights[i], result.parameter_name[i]);
+  for (const Formula& f : mln.formulas())
+    if (f.hard) out += f.text + ".\n";
+  return out;
+}
+
+}  // namespace curio::mln
