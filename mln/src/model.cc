@@ -197,7 +197,9 @@ class MlnParser {
         ReadFileOptions ro;
         ro.max_bytes = options_.max_file_bytes;
         auto content = ReadFile(p.string(), ro);
-        if (!content.ok()) return content.status().WithContext("#include at " + at.ToString());
+        if (!content.ok())
+          return Status(content.status().code(),
+                        fmt::format("cannot #include \"{}\": {}", name, content.status().message()), at);
         const std::string saved_file = file_;
         const int saved_line = line_;
         auto saved_toks = toks_;
@@ -307,6 +309,7 @@ class MlnParser {
       }
       if (IsPunct(",")) {
         ++i_;
+        if (IsPunct("}")) return Error("expected a constant after ',' but found '}'");
         continue;
       }
       if (!IsPunct("}"))
@@ -384,10 +387,12 @@ class MlnParser {
                ((IsPunct("-") || IsPunct("+")) && Peek(1).kind == Token::Kind::kNumber)) {
       CURIO_ASSIGN_OR_RETURN(formula_.weight, ParseWeightNumber());
       formula_.weight_given = true;
-      if (IsPunct("*") || IsPunct("/") || (IsPunct("+") && IsPunct("(", 1)) ||
+      if ((IsPunct("*") && !(Peek(1).kind == Token::Kind::kIdent && IsPunct("(", 2))) || IsPunct("/") ||
+          (IsPunct("+") && IsPunct("(", 1)) ||
           (IsPunct("-") && IsPunct("(", 1)) || (IsPunct("+") && Peek(1).kind == Token::Kind::kNumber))
         return Refuse("pracmln arithmetic weight expressions are not supported");
-    } else if (Peek().kind == Token::Kind::kIdent && Peek().text == "log" && IsPunct("(", 1)) {
+    } else if (Peek().kind == Token::Kind::kIdent && (Peek().text == "log" || Peek().text == "logx") &&
+               IsPunct("(", 1) && Peek(2).kind != Token::Kind::kIdent) {
       // pracmln: log(p) or log(a/b)
       i_ += 2;
       CURIO_ASSIGN_OR_RETURN(double a, ParseWeightNumber());
@@ -397,9 +402,14 @@ class MlnParser {
         CURIO_ASSIGN_OR_RETURN(b, ParseWeightNumber());
       }
       CURIO_RETURN_IF_ERROR(Expect(")"));
-      if (!(a > 0.0) || !(b > 0.0)) return Error("log() of a non-positive number");
-      formula_.weight = std::log(a / b);
+      if (!(a >= 0.0) || !(b > 0.0)) return Error("log() of a negative number");
       formula_.weight_given = true;
+      if (a == 0.0) {  // pracmln: log(0) = -inf, the formula must be false (hard negation)
+        negate_formula = true;
+        formula_.hard = true;
+      } else {
+        formula_.weight = std::log(a / b);
+      }
     } else if ((IsPunct("-") && Peek(1).text == "float") || Peek().text == "float") {
       // pracmln: float('inf') / -float('inf') = hard formula / hard negation.
       if (IsPunct("-")) {
@@ -416,6 +426,9 @@ class MlnParser {
     }
     if (IsPunct("*") && Peek(1).kind == Token::Kind::kIdent)
       return Refuse("Alchemy's '*' sign-expansion operator is not supported");
+    if (Peek().kind == Token::Kind::kIdent && Peek().text == "P" && IsPunct("(", 1) &&
+        Peek(2).kind == Token::Kind::kIdent && IsPunct("(", 3) && mln_.FindPredicate("P") < 0)
+      return Refuse("pracmln probability constraints 'P(formula) = p' are not supported");
     const std::size_t text_start = i_;
     CURIO_ASSIGN_OR_RETURN(int root, ParseExpr());
     if (IsPunct(".")) {
@@ -771,15 +784,23 @@ Result<GroundLiteral> ParseAtomTokens(Mln& mln, const std::vector<Token>& toks, 
     return InvalidData(fmt::format("expected '(' after '{}'", name), loc(i));
   ++i;
   while (true) {
-    const Token& t = toks[i];
+    Token t = toks[i];
+    if (t.kind == Token::Kind::kPunct && t.text == "-" && toks[i + 1].kind == Token::Kind::kNumber) {
+      ++i;  // negative numeric constant (RockIt confidences)
+      t.text = "-" + toks[i].text;
+      t.kind = Token::Kind::kNumber;
+    }
     if (t.kind != Token::Kind::kIdent && t.kind != Token::Kind::kNumber && t.kind != Token::Kind::kString) {
       return InvalidData(fmt::format("expected a constant but found {}",
                                      t.kind == Token::Kind::kEnd ? "end of line" : "'" + t.text + "'"),
                          loc(i));
     }
-    if (g.args.size() >= pi.arg_types.size())
-      return InvalidData(fmt::format("predicate '{}' takes {} argument{} but is given more", name,
-                                     pi.arg_types.size(), pi.arg_types.size() == 1 ? "" : "s"), atom_at);
+    if (g.args.size() >= pi.arg_types.size()) {
+      std::size_t given = g.args.size() + 1;
+      for (std::size_t j = i; j < toks.size() && toks[j].text != ")"; ++j) given += toks[j].text == "," ? 1 : 0;
+      return InvalidData(fmt::format("predicate '{}' takes {} argument{} but is given {}", name,
+                                     pi.arg_types.size(), pi.arg_types.size() == 1 ? "" : "s", given), atom_at);
+    }
     const int type = pi.arg_types[g.args.size()];
     int c = -1;
     if (add_constants) {
