@@ -35,6 +35,10 @@ void BindAttention(CommandRegistry& registry, CLI::App* sub, p3::AttentionOption
   registry.Bind(sub, "--max-height", o.soi.max_height_m, "SOI height band top (m)");
   registry.Bind(sub, "--min-extent", o.soi.min_extent_m, "Smallest SOI extent (m)");
   registry.Bind(sub, "--min-points", o.soi.min_points, "Smallest SOI pixel count");
+  registry.Bind(sub, "--split-angle-deg", o.split.normal_angle_deg, "Patch growing: normal vs patch mean");
+  registry.Bind(sub, "--split-colour", o.split.colour_distance, "Patch growing: Lab Delta E vs patch mean");
+  registry.Bind(sub, "--merge-colour", o.split.merge_colour_distance, "Coplanar patches merge below this Delta E");
+  registry.Bind(sub, "--patch-min-points", o.split.patch_min_points, "Smaller patches join a neighbour");
   registry.BindFlag(sub, "--split,!--no-split", o.split_sois, "Split SOIs holding touching objects (colour + convexity)", "split_sois");
   registry.BindFlag(sub, "--refine,!--no-refine", o.refine_masks, "GrabCut mask refinement", "refine_masks");
 }

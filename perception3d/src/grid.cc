@@ -2,6 +2,7 @@
 #include "grid.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace curio::perception3d::internal {
 
@@ -47,6 +48,22 @@ std::vector<int> SizeableComponents(const std::vector<int>& mask, int width, int
     if (sz >= min_cells && sz >= min_fraction * largest) cells.push_back(static_cast<int>(i));
   }
   return cells;
+}
+
+float EstimateFocalLength(const OrganizedCloud& cloud) {
+  std::vector<float> f;
+  for (int y = 0; y < cloud.height; y += 8)
+    for (int x = 0; x + 1 < cloud.width; x += 8) {
+      const Eigen::Vector3f& p = cloud.points[cloud.Index(x, y)];
+      const Eigen::Vector3f& q = cloud.points[cloud.Index(x + 1, y)];
+      if (!p.allFinite() || !q.allFinite()) continue;
+      const float dx = std::abs(q.x() - p.x());
+      if (dx <= 0 || std::abs(q.z() - p.z()) > 0.01f * p.z()) continue;
+      f.push_back(p.z() / dx);
+    }
+  if (f.size() < 10) return 525.0f;
+  std::nth_element(f.begin(), f.begin() + static_cast<std::ptrdiff_t>(f.size() / 2), f.end());
+  return f[f.size() / 2];
 }
 
 std::vector<int> LargestComponent(const std::vector<int>& mask, int width, int height) {

@@ -8,6 +8,8 @@
 #include <numeric>
 #include <vector>
 
+#include "curio/perception3d/image.h"
+
 namespace curio::perception3d::internal {
 
 /// Disjoint sets with path halving and union by size (Tarjan 1975).
@@ -50,6 +52,10 @@ std::vector<int> LabelComponents(const std::vector<int>& mask, int width, int he
 /// largest component's size.
 std::vector<int> SizeableComponents(const std::vector<int>& mask, int width, int height,
                                     int min_cells, double min_fraction);
+
+/// Focal length (pixels) of an organized cloud's camera, estimated as the median of z / dx over
+/// horizontally adjacent valid pixels at similar depth; 525 when it cannot be estimated.
+float EstimateFocalLength(const OrganizedCloud& cloud);
 
 /// Cell indices of the largest 8-connected component of the non-zero cells.
 std::vector<int> LargestComponent(const std::vector<int>& mask, int width, int height);

@@ -47,9 +47,11 @@ std::vector<Match> MatchSift(const SiftDescriptors& query, const SiftDescriptors
 /// Nearest SHOT descriptor (kd-tree) below a squared distance.
 std::vector<Match> MatchShot(const ShotDescriptors& query, const ShotDescriptors& train,
                              double max_sq_distance);
-/// RANSAC over 3-point samples with Umeyama fits and inlier refits; seeded.
+/// RANSAC over 3-point samples with Umeyama fits and inlier refits; seeded. A hypothesis scores
+/// the summed weights of its inliers (all 1 when `weights` is empty).
 RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to,
-                     int iterations, double threshold_m, std::uint64_t seed);
+                     int iterations, double threshold_m, std::uint64_t seed,
+                     const std::vector<double>& weights = {});
 /// The best view's detection of one model in a scene's features.
 Detection DetectOne(const ObjectModelOptions& options, const ObjectModel& model,
                     const ViewFeatures& scene);

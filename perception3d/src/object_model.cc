@@ -27,6 +27,7 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "curio/core/log.h"
 #include "curio/core/rng.h"
 #include "curio/core/timer.h"
 #include "object_features.h"
@@ -199,7 +200,8 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
     }
   }
 
-  // SHOT (Salti et al. 2014) on uniformly sampled keypoints with OMP normals, as in PCL's
+  // Colour SHOT (CSHOT, Salti et al. 2014 §5: shape and CIELab texture histograms) on uniformly
+  // sampled keypoints with OMP normals, as in PCL's
   // correspondence-grouping pipeline; one thread keeps results independent of scheduling.
   if (surface->size() >= 10) {
     pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
@@ -214,8 +216,8 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
     us.setRadiusSearch(shot_leaf_m);
     us.filter(*keypoints);
     if (!keypoints->empty()) {
-      pcl::PointCloud<pcl::SHOT352> shots;
-      pcl::SHOTEstimationOMP<PointT, pcl::Normal, pcl::SHOT352> est;
+      pcl::PointCloud<pcl::SHOT1344> shots;
+      pcl::SHOTColorEstimationOMP<PointT, pcl::Normal, pcl::SHOT1344> est;
       est.setNumberOfThreads(1);
       est.setRadiusSearch(options.shot_radius_m);
       est.setInputCloud(keypoints);
@@ -272,37 +274,44 @@ std::vector<Match> MatchShot(const ShotDescriptors& a, const ShotDescriptors& b,
                              double max_sq_distance) {
   std::vector<Match> out;
   if (a.rows() == 0 || b.rows() == 0) return out;
-  pcl::PointCloud<pcl::SHOT352>::Ptr cb(new pcl::PointCloud<pcl::SHOT352>);
+  pcl::PointCloud<pcl::SHOT1344>::Ptr cb(new pcl::PointCloud<pcl::SHOT1344>);
   cb->resize(static_cast<std::size_t>(b.rows()));
   for (Eigen::Index r = 0; r < b.rows(); ++r) {
     for (int d = 0; d < kShotDims; ++d) (*cb)[static_cast<std::size_t>(r)].descriptor[d] = b(r, d);
   }
-  pcl::KdTreeFLANN<pcl::SHOT352> tree;
+  pcl::KdTreeFLANN<pcl::SHOT1344> tree;
   tree.setInputCloud(cb);
-  pcl::SHOT352 q;
-  std::vector<int> idx(1);
-  std::vector<float> dist(1);
+  pcl::SHOT1344 q;
+  std::vector<int> idx(2);
+  std::vector<float> dist(2);
+  // Keypoints on flat or uniformly curved regions all have nearly the same descriptor and would
+  // match each other under any pose; a ratio test (nearest clearly closer than the second) keeps
+  // only distinctive ones, as Lowe's test does for SIFT.
+  constexpr float kRatioSq = 0.9f * 0.9f;
+  const int k = b.rows() >= 2 ? 2 : 1;
   for (Eigen::Index r = 0; r < a.rows(); ++r) {
     for (int d = 0; d < kShotDims; ++d) q.descriptor[d] = a(r, d);
-    if (tree.nearestKSearch(q, 1, idx, dist) == 1 && dist[0] < max_sq_distance) {
-      out.push_back({static_cast<int>(r), idx[0], dist[0]});
-    }
+    if (tree.nearestKSearch(q, k, idx, dist) < 1 || !(dist[0] < max_sq_distance)) continue;
+    if (k == 2 && dist[0] > kRatioSq * dist[1]) continue;
+    out.push_back({static_cast<int>(r), idx[0], dist[0]});
   }
   return out;
 }
 
 RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to,
-                     int iterations, double threshold_m, std::uint64_t seed) {
+                     int iterations, double threshold_m, std::uint64_t seed,
+                     const std::vector<double>& weights) {
   RigidFit best;
   const std::size_t n = from.size();
+  auto weight = [&](std::size_t i) { return weights.empty() ? 1.0 : weights[i]; };
   if (n < 3) return best;
   Rng rng(seed);
   const double thr2 = threshold_m * threshold_m;
   auto count = [&](const Eigen::Isometry3d& T, std::vector<int>* inl) {
-    int c = 0;
+    double c = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       if ((T * from[i].cast<double>() - to[i].cast<double>()).squaredNorm() < thr2) {
-        ++c;
+        c += weight(i);
         if (inl != nullptr) inl->push_back(static_cast<int>(i));
       }
     }
@@ -321,7 +330,7 @@ RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector
     T.matrix() = m;
     return T;
   };
-  int best_count = 0;
+  double best_count = 0.0;
   Eigen::Isometry3d best_T = Eigen::Isometry3d::Identity();
   for (int it = 0; it < iterations; ++it) {
     int i = static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(n)));
@@ -341,13 +350,13 @@ RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector
       continue;
     }
     Eigen::Isometry3d T = fit({i, j, k});
-    int c3 = count(T, nullptr);
+    const double c3 = count(T, nullptr);
     if (c3 > best_count) {
       best_count = c3;
       best_T = T;
     }
   }
-  if (best_count < 3) return best;
+  if (best_count <= 0.0) return best;
   // Refine on the inliers twice (the inlier set can grow after the first refit).
   for (int round = 0; round < 2; ++round) {
     std::vector<int> inl;
@@ -462,17 +471,45 @@ ObjectView MakeView(const ViewFeatures& f, const Eigen::Isometry3d& model_T_came
 }
 
 // Correspondences between a view's features (model frame) and an observation's features (camera
-// frame): SIFT by ratio test, SHOT by nearest descriptor.
+// frame), kept apart by kind: SIFT by ratio test, SHOT by nearest descriptor.
+struct Correspondences {
+  std::vector<Eigen::Vector3f> sift_model, sift_obs, shot_model, shot_obs;
+  int size() const { return static_cast<int>(sift_model.size() + shot_model.size()); }
+};
+
 void Correspond(const ObjectModelOptions& o, const ObjectView& view, const ViewFeatures& obs,
-                std::vector<Eigen::Vector3f>& model_pts, std::vector<Eigen::Vector3f>& obs_pts) {
+                Correspondences& c) {
   for (const Match& m : internal::MatchSift(obs.sift, view.sift, o.sift_ratio)) {
-    obs_pts.push_back(obs.sift_points[static_cast<std::size_t>(m.query)]);
-    model_pts.push_back(view.sift_points[static_cast<std::size_t>(m.train)]);
+    c.sift_obs.push_back(obs.sift_points[static_cast<std::size_t>(m.query)]);
+    c.sift_model.push_back(view.sift_points[static_cast<std::size_t>(m.train)]);
   }
   for (const Match& m : internal::MatchShot(obs.shot, view.shot, o.shot_max_distance)) {
-    obs_pts.push_back(obs.shot_points[static_cast<std::size_t>(m.query)]);
-    model_pts.push_back(view.shot_points[static_cast<std::size_t>(m.train)]);
+    c.shot_obs.push_back(obs.shot_points[static_cast<std::size_t>(m.query)]);
+    c.shot_model.push_back(view.shot_points[static_cast<std::size_t>(m.train)]);
   }
+}
+
+// Pose from all correspondences by RANSAC, where a SIFT inlier weighs kSiftWeight SHOT inliers:
+// SHOT matches on symmetric shapes (boxes, cans) support the symmetric poses equally, and the
+// distinctive texture breaks those ties, while shape-defined objects (plain mugs) still align on
+// SHOT alone (seed 002 §2.4 uses both for exactly this reason).
+constexpr double kSiftWeight = 3.0;
+
+internal::RigidFit Align(const ObjectModelOptions& o, const Correspondences& c, bool model_to_obs,
+                         std::uint64_t seed) {
+  std::vector<Eigen::Vector3f> from, to;
+  std::vector<double> weights;
+  auto add = [&](const std::vector<Eigen::Vector3f>& m, const std::vector<Eigen::Vector3f>& ob,
+                 double w) {
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      from.push_back(model_to_obs ? m[i] : ob[i]);
+      to.push_back(model_to_obs ? ob[i] : m[i]);
+      weights.push_back(w);
+    }
+  };
+  add(c.sift_model, c.sift_obs, kSiftWeight);
+  add(c.shot_model, c.shot_obs, 1.0);
+  return internal::RansacRigid(from, to, o.ransac_iterations, o.inlier_threshold_m, seed, weights);
 }
 
 // Reprojection residual of landmark X in a view with pose camera_T_model (angle-axis + t), with
@@ -686,17 +723,21 @@ Result<AddViewResult> AddView(const ObjectModelOptions& o, const ObjectObservati
     model.intrinsics = obs.intrinsics;
     model_T_camera.translation() = -f.centroid.cast<double>();
   } else {
-    std::vector<Eigen::Vector3f> mp, op;
-    for (const ObjectView& v : model.views) Correspond(o, v, f, mp, op);
-    internal::RigidFit fit = internal::RansacRigid(op, mp, o.ransac_iterations,
-                                                   o.inlier_threshold_m, o.seed + model.views.size());
+    Correspondences c;
+    for (const ObjectView& v : model.views) Correspond(o, v, f, c);
+    internal::RigidFit fit = Align(o, c, /*model_to_obs=*/false, o.seed + model.views.size());
     if (!fit.ok || static_cast<int>(fit.inliers.size()) < o.min_inliers) {
       return FailedPrecondition(fmt::format(
           "cannot align the new view to model '{}': {} consistent matches of {} (need {})",
-          model.label, fit.inliers.size(), mp.size(), o.min_inliers));
+          model.label, fit.inliers.size(), c.size(), o.min_inliers));
     }
     model_T_camera = fit.T;
     r.alignment_inliers = static_cast<int>(fit.inliers.size());
+    int sift_inliers = 0;
+    for (int i : fit.inliers) sift_inliers += i < static_cast<int>(c.sift_model.size()) ? 1 : 0;
+    log::Debug("perception3d", "view {} of '{}': {} SIFT + {} SHOT matches, {} inliers ({} SIFT)",
+               model.views.size(), model.label, c.sift_model.size(), c.shot_model.size(),
+               fit.inliers.size(), sift_inliers);
   }
   model.views.push_back(MakeView(f, model_T_camera));
   r.view_index = static_cast<int>(model.views.size()) - 1;
@@ -712,13 +753,13 @@ Detection DetectOne(const ObjectModelOptions& o, const ObjectModel& model, const
   Detection best;
   best.label = model.label;
   for (std::size_t v = 0; v < model.views.size(); ++v) {
-    std::vector<Eigen::Vector3f> mp, sp;
-    Correspond(o, model.views[v], scene, mp, sp);
-    RigidFit fit = RansacRigid(mp, sp, o.ransac_iterations, o.inlier_threshold_m, o.seed + v);
+    Correspondences c;
+    Correspond(o, model.views[v], scene, c);
+    RigidFit fit = Align(o, c, /*model_to_obs=*/true, o.seed + v);
     const int inl = fit.ok ? static_cast<int>(fit.inliers.size()) : 0;
     if (inl > best.inliers) {
       best.inliers = inl;
-      best.correspondences = static_cast<int>(mp.size());
+      best.correspondences = c.size();
       best.best_view = static_cast<int>(v);
       best.camera_T_model = fit.T;
       best.residual_m = fit.rms_m;

@@ -25,126 +25,189 @@ Status SplitOptions::Validate() const {
   if (!(colour_distance > 0)) return bad("colour_distance", colour_distance, "> 0");
   if (!(merge_colour_distance > 0)) return bad("merge_colour_distance", merge_colour_distance, "> 0");
   if (normal_step < 1) return bad("normal_step", normal_step, ">= 1");
+  if (!(min_part_area_m2 >= 0)) return bad("min_part_area_m2", min_part_area_m2, ">= 0");
   return Status::Ok();
 }
 
 namespace {
 
-struct Patch {
-  int size = 0;
-  Eigen::Vector3d sum_p = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum_n = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sum_lab = Eigen::Vector3d::Zero();
-  Eigen::Vector3d centroid() const { return sum_p / std::max(1, size); }
-  Eigen::Vector3d normal() const {
-    const double l = sum_n.norm();
-    return l > 0 ? Eigen::Vector3d(sum_n / l) : Eigen::Vector3d::Zero();
-  }
-  Eigen::Vector3d lab() const { return sum_lab / std::max(1, size); }
-  void Add(const Patch& o) {
-    size += o.size;
-    sum_p += o.sum_p;
-    sum_n += o.sum_n;
-    sum_lab += o.sum_lab;
-  }
-};
-
-// Splits one SOI; returns pixel lists of the parts.
+// Splits one SOI; returns pixel lists of the parts. `local` maps grid index -> SOI-local index
+// (or -1) and is reset before returning.
 std::vector<std::vector<int>> SplitOne(const SplitOptions& o, const OrganizedCloud& cloud,
-                                       const Soi& soi, const std::vector<int>& owner, int self,
-                                       const std::vector<Eigen::Vector3f>& lab) {
+                                       const Soi& soi, std::vector<int>& local,
+                                       const std::vector<Eigen::Vector3f>& lab, float focal_px) {
   const int w = cloud.width, h = cloud.height;
+  const int m = static_cast<int>(soi.pixels.size());
+  for (int k = 0; k < m; ++k) local[static_cast<std::size_t>(soi.pixels[static_cast<std::size_t>(k)])] = k;
+  auto loc = [&](int x, int y) {
+    return (x < 0 || y < 0 || x >= w || y >= h) ? -1 : local[static_cast<std::size_t>(y * w + x)];
+  };
+  auto P = [&](int k) -> const Eigen::Vector3f& {
+    return cloud.points[static_cast<std::size_t>(soi.pixels[static_cast<std::size_t>(k)])];
+  };
+  auto L = [&](int k) -> const Eigen::Vector3f& {
+    return lab[static_cast<std::size_t>(soi.pixels[static_cast<std::size_t>(k)])];
+  };
   const int s = o.normal_step;
-  auto in_soi = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < w && y < h && owner[static_cast<std::size_t>(y * w + x)] == self;
-  };
-  auto pt = [&](int x, int y) -> const Eigen::Vector3f& {
-    return cloud.points[static_cast<std::size_t>(y * w + x)];
-  };
   // Normals from central differences on the grid, oriented towards the camera.
-  std::map<int, Eigen::Vector3f> normal;
-  for (int i : soi.pixels) {
-    const int x = i % w, y = i / w;
-    if (!(in_soi(x - s, y) && in_soi(x + s, y) && in_soi(x, y - s) && in_soi(x, y + s))) continue;
-    Eigen::Vector3f n = (pt(x + s, y) - pt(x - s, y)).cross(pt(x, y + s) - pt(x, y - s));
-    const float l = n.norm();
-    if (!(l > 0)) continue;
-    n /= l;
-    if (n.dot(pt(x, y)) > 0) n = -n;
-    normal.emplace(i, n);
+  std::vector<Eigen::Vector3f> normal(static_cast<std::size_t>(m), Eigen::Vector3f::Zero());
+  std::vector<std::uint8_t> has_normal(static_cast<std::size_t>(m), 0);
+  for (int k = 0; k < m; ++k) {
+    const int i = soi.pixels[static_cast<std::size_t>(k)], x = i % w, y = i / w;
+    const int l = loc(x - s, y), r = loc(x + s, y), u = loc(x, y - s), d = loc(x, y + s);
+    if (l < 0 || r < 0 || u < 0 || d < 0) continue;
+    Eigen::Vector3f n = (P(r) - P(l)).cross(P(d) - P(u));
+    const float len = n.norm();
+    if (!(len > 0)) continue;
+    n /= len;
+    if (n.dot(P(k)) > 0) n = -n;
+    normal[static_cast<std::size_t>(k)] = n;
+    has_normal[static_cast<std::size_t>(k)] = 1;
   }
+  // Region growing against the region's mean normal and colour (not the neighbour's), so
+  // gradual creases do not chain two faces together.
   const float cos_n = static_cast<float>(std::cos(o.normal_angle_deg * std::numbers::pi / 180));
   const float c2 = static_cast<float>(o.colour_distance * o.colour_distance);
-  std::map<int, int> local;
-  for (int i : soi.pixels) local.emplace(i, static_cast<int>(local.size()));
-  internal::UnionFind uf(local.size());
-  auto similar = [&](int a, int b) {
-    if ((lab[static_cast<std::size_t>(a)] - lab[static_cast<std::size_t>(b)]).squaredNorm() >= c2)
-      return false;
-    auto na = normal.find(a), nb = normal.find(b);
-    if (na != normal.end() && nb != normal.end() && na->second.dot(nb->second) < cos_n) return false;
-    return true;
-  };
-  for (int i : soi.pixels) {
-    const int x = i % w, y = i / w;
-    if (in_soi(x - 1, y) && similar(i, i - 1)) uf.Unite(local[i], local[i - 1]);
-    if (in_soi(x, y - 1) && similar(i, i - w)) uf.Unite(local[i], local[i - w]);
-  }
-  // Patch statistics.
-  std::map<int, Patch> patches;
-  for (int i : soi.pixels) {
-    Patch& p = patches[uf.Find(local[i])];
-    ++p.size;
-    p.sum_p += cloud.points[static_cast<std::size_t>(i)].cast<double>();
-    p.sum_lab += lab[static_cast<std::size_t>(i)].cast<double>();
-    auto it = normal.find(i);
-    if (it != normal.end()) p.sum_n += it->second.cast<double>();
-  }
-  // Borders between patches (4-neighbour pixel pairs).
-  std::map<std::pair<int, int>, int> border;
-  for (int i : soi.pixels) {
-    const int x = i % w, y = i / w;
-    const int a = uf.Find(local[i]);
-    for (int j : {x > 0 ? i - 1 : -1, y > 0 ? i - w : -1}) {
-      if (j < 0 || owner[static_cast<std::size_t>(j)] != self) continue;
-      const int b = uf.Find(local[j]);
-      if (a != b) ++border[{std::min(a, b), std::max(a, b)}];
+  std::vector<int> patch(static_cast<std::size_t>(m), -1);
+  std::vector<Eigen::Vector3f> sum_n, sum_lab;
+  std::vector<int> size;
+  std::vector<int> queue;
+  const int dx[4] = {-1, 1, 0, 0}, dy[4] = {0, 0, -1, 1};
+  for (int seed = 0; seed < m; ++seed) {
+    if (patch[static_cast<std::size_t>(seed)] >= 0 || !has_normal[static_cast<std::size_t>(seed)]) continue;
+    const int id = static_cast<int>(size.size());
+    size.push_back(1);
+    sum_n.push_back(normal[static_cast<std::size_t>(seed)]);
+    sum_lab.push_back(L(seed));
+    patch[static_cast<std::size_t>(seed)] = id;
+    queue.assign(1, seed);
+    for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+      const int k = queue[qi];
+      const int i = soi.pixels[static_cast<std::size_t>(k)], x = i % w, y = i / w;
+      const Eigen::Vector3f mean_n = sum_n[static_cast<std::size_t>(id)].normalized();
+      const Eigen::Vector3f mean_lab = sum_lab[static_cast<std::size_t>(id)] / static_cast<float>(size[static_cast<std::size_t>(id)]);
+      for (int dir = 0; dir < 4; ++dir) {
+        const int q = loc(x + dx[dir], y + dy[dir]);
+        if (q < 0 || patch[static_cast<std::size_t>(q)] >= 0 || !has_normal[static_cast<std::size_t>(q)]) continue;
+        if (normal[static_cast<std::size_t>(q)].dot(mean_n) < cos_n) continue;
+        if ((L(q) - mean_lab).squaredNorm() > c2) continue;
+        patch[static_cast<std::size_t>(q)] = id;
+        ++size[static_cast<std::size_t>(id)];
+        sum_n[static_cast<std::size_t>(id)] += normal[static_cast<std::size_t>(q)];
+        sum_lab[static_cast<std::size_t>(id)] += L(q);
+        queue.push_back(q);
+      }
     }
   }
-  // Patch-level union-find: small patches join their longest-border neighbour; large patches
-  // merge across convex, colour-compatible connections.
-  std::map<int, int> pid;
-  for (const auto& [root, p] : patches) pid.emplace(root, static_cast<int>(pid.size()));
-  internal::UnionFind puf(pid.size());
-  std::vector<Patch> merged(pid.size());
-  for (const auto& [root, p] : patches) merged[static_cast<std::size_t>(pid[root])] = p;
-  std::map<int, std::pair<int, int>> best_border;  // small patch -> (length, neighbour)
-  for (const auto& [ab, len] : border) {
-    for (int k = 0; k < 2; ++k) {
-      const int me = k == 0 ? ab.first : ab.second, other = k == 0 ? ab.second : ab.first;
-      if (patches[me].size >= o.patch_min_points) continue;
-      auto& bb = best_border[me];
-      if (len > bb.first) bb = {len, other};
+  const int np = static_cast<int>(size.size());
+  // Pixels without a patch (no normal, or rejected everywhere) join a neighbouring patch (BFS).
+  queue.clear();
+  for (int k = 0; k < m; ++k)
+    if (patch[static_cast<std::size_t>(k)] >= 0) queue.push_back(k);
+  for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+    const int k = queue[qi];
+    const int i = soi.pixels[static_cast<std::size_t>(k)], x = i % w, y = i / w;
+    for (int dir = 0; dir < 4; ++dir) {
+      const int q = loc(x + dx[dir], y + dy[dir]);
+      if (q < 0 || patch[static_cast<std::size_t>(q)] >= 0) continue;
+      patch[static_cast<std::size_t>(q)] = patch[static_cast<std::size_t>(k)];
+      queue.push_back(q);
     }
   }
-  std::vector<std::tuple<double, int, int>> edges;
-  for (const auto& [ab, len] : border) {
-    const Patch& a = patches[ab.first];
-    const Patch& b = patches[ab.second];
-    if (a.size < o.patch_min_points || b.size < o.patch_min_points) continue;
-    const Eigen::Vector3d d = a.centroid() - b.centroid();
-    const Eigen::Vector3d na = a.normal(), nb = b.normal();
-    const double convexity = (na - nb).dot(d.normalized());
-    const double parallel = na.dot(nb);
-    const bool convex = convexity > -0.05 || parallel > 0.985;  // ~10 deg flat tolerance.
-    const double dc = (a.lab() - b.lab()).norm();
-    if (convex && dc < o.merge_colour_distance) edges.emplace_back(dc, ab.first, ab.second);
+  // Local convexity votes along patch borders (LCCP's criterion on points 3 px either side):
+  // flat when normals agree within 10 deg, else convex when (n_a - n_b) . (p_a - p_b) > 0.
+  struct Votes { int convex = 0, concave = 0, flat = 0, border = 0; };
+  std::map<std::pair<int, int>, Votes> votes;
+  constexpr int kReach = 3;
+  const float cos_flat = static_cast<float>(std::cos(10 * std::numbers::pi / 180));
+  for (int k = 0; k < m; ++k) {
+    const int a = patch[static_cast<std::size_t>(k)];
+    if (a < 0) continue;
+    const int i = soi.pixels[static_cast<std::size_t>(k)], x = i % w, y = i / w;
+    for (int dir = 1; dir < 4; dir += 2) {  // right and down neighbours.
+      const int q = loc(x + dx[dir], y + dy[dir]);
+      if (q < 0) continue;
+      const int b = patch[static_cast<std::size_t>(q)];
+      if (b < 0 || b == a) continue;
+      Votes& v = votes[{std::min(a, b), std::max(a, b)}];
+      ++v.border;
+      const int ka = loc(x - kReach * dx[dir], y - kReach * dy[dir]);
+      const int kb = loc(x + (kReach + 1) * dx[dir], y + (kReach + 1) * dy[dir]);
+      if (ka < 0 || kb < 0 || patch[static_cast<std::size_t>(ka)] != a ||
+          patch[static_cast<std::size_t>(kb)] != b || !has_normal[static_cast<std::size_t>(ka)] ||
+          !has_normal[static_cast<std::size_t>(kb)])
+        continue;
+      const Eigen::Vector3f& na = normal[static_cast<std::size_t>(ka)];
+      const Eigen::Vector3f& nb = normal[static_cast<std::size_t>(kb)];
+      if (na.dot(nb) > cos_flat) { ++v.flat; continue; }
+      const Eigen::Vector3f d = P(ka) - P(kb);
+      const float c = (na - nb).dot(d);
+      // Orientation of the pair matters: the test is symmetric in (a, b).
+      if (c > 0) ++v.convex; else ++v.concave;
+    }
   }
-  std::sort(edges.begin(), edges.end());
-  for (const auto& [dc, a, b] : edges) puf.Unite(pid[a], pid[b]);
-  for (const auto& [small, bb] : best_border) puf.Unite(pid[small], pid[bb.second]);
+  internal::UnionFind uf(static_cast<std::size_t>(std::max(np, 1)));
+  std::vector<int> border_best(static_cast<std::size_t>(np), -1), border_len(static_cast<std::size_t>(np), 0);
+  for (const auto& [ab, v] : votes) {
+    for (int side = 0; side < 2; ++side) {
+      const int me = side == 0 ? ab.first : ab.second, other = side == 0 ? ab.second : ab.first;
+      if (v.border > border_len[static_cast<std::size_t>(me)]) {
+        border_len[static_cast<std::size_t>(me)] = v.border;
+        border_best[static_cast<std::size_t>(me)] = other;
+      }
+    }
+    const int decided = v.convex + v.concave + v.flat;
+    if (decided == 0) continue;
+    const double dc = (sum_lab[static_cast<std::size_t>(ab.first)] / static_cast<float>(size[static_cast<std::size_t>(ab.first)]) -
+                       sum_lab[static_cast<std::size_t>(ab.second)] / static_cast<float>(size[static_cast<std::size_t>(ab.second)])).norm();
+    const bool convex = v.convex + v.flat > v.concave;
+    const bool flat = v.flat >= v.convex;
+    // Convex or flat connections merge (LCCP); concave ones only when the colours agree, which
+    // keeps a bowl's inside with its rim but separates differently coloured stacked objects.
+    (void)flat;
+    if (convex || dc < o.merge_colour_distance) uf.Unite(ab.first, ab.second);
+  }
+  // Small patches join their longest-border neighbour.
+  for (int p = 0; p < np; ++p)
+    if (size[static_cast<std::size_t>(p)] < o.patch_min_points && border_best[static_cast<std::size_t>(p)] >= 0)
+      uf.Unite(p, border_best[static_cast<std::size_t>(p)]);
+  // Parts below the metric minimum (a handle, a rim fragment) join the neighbouring part they
+  // share the longest border with, smallest first.
+  const double f2 = static_cast<double>(focal_px) * focal_px;
+  for (int round = 0; round < 4; ++round) {
+    std::vector<double> area(static_cast<std::size_t>(np), 0.0);
+    for (int k = 0; k < m; ++k) {
+      const int p = patch[static_cast<std::size_t>(k)];
+      if (p < 0) continue;
+      const double z = P(k).z();
+      area[static_cast<std::size_t>(uf.Find(p))] += z * z / f2;
+    }
+    std::map<std::pair<int, int>, int> part_border;
+    for (const auto& [ab, v] : votes) {
+      const int a = uf.Find(ab.first), b = uf.Find(ab.second);
+      if (a != b) part_border[{std::min(a, b), std::max(a, b)}] += v.border;
+    }
+    std::vector<std::pair<int, int>> best(static_cast<std::size_t>(np), {0, -1});
+    for (const auto& [ab, len] : part_border)
+      for (int side = 0; side < 2; ++side) {
+        const int me = side == 0 ? ab.first : ab.second, other = side == 0 ? ab.second : ab.first;
+        if (len > best[static_cast<std::size_t>(me)].first) best[static_cast<std::size_t>(me)] = {len, other};
+      }
+    bool changed = false;
+    for (int p = 0; p < np; ++p) {
+      if (uf.Find(p) != p || area[static_cast<std::size_t>(p)] >= o.min_part_area_m2) continue;
+      if (best[static_cast<std::size_t>(p)].second < 0) continue;
+      uf.Unite(p, best[static_cast<std::size_t>(p)].second);
+      changed = true;
+    }
+    if (!changed) break;
+  }
   std::map<int, std::vector<int>> parts;
-  for (int i : soi.pixels) parts[puf.Find(pid[uf.Find(local[i])])].push_back(i);
+  for (int k = 0; k < m; ++k) {
+    const int p = patch[static_cast<std::size_t>(k)];
+    parts[p < 0 ? -1 : uf.Find(p)].push_back(soi.pixels[static_cast<std::size_t>(k)]);
+  }
+  for (int i : soi.pixels) local[static_cast<std::size_t>(i)] = -1;
   std::vector<std::vector<int>> out;
   for (auto& [r, px] : parts) out.push_back(std::move(px));
   return out;
@@ -157,13 +220,12 @@ Result<std::vector<Soi>> SplitSois(const SplitOptions& o, const OrganizedCloud& 
   CURIO_RETURN_IF_ERROR(o.Validate());
   if (!cloud.has_color() || !cloud.is_organized()) return sois;
   const std::vector<Eigen::Vector3f> lab = internal::ToLab(cloud.colors);
-  std::vector<int> owner(cloud.size(), -1);
-  for (std::size_t k = 0; k < sois.size(); ++k)
-    for (int i : sois[k].pixels) owner[static_cast<std::size_t>(i)] = static_cast<int>(k);
+  std::vector<int> local(cloud.size(), -1);
+  const float focal_px = internal::EstimateFocalLength(cloud);
   const PlaneFrame frame = MakePlaneFrame(support);
   std::vector<Soi> out;
   for (std::size_t k = 0; k < sois.size(); ++k) {
-    for (auto& px : SplitOne(o, cloud, sois[k], owner, static_cast<int>(k), lab)) {
+    for (auto& px : SplitOne(o, cloud, sois[k], local, lab, focal_px)) {
       if (static_cast<int>(px.size()) < o.patch_min_points) continue;
       Soi part;
       std::sort(px.begin(), px.end());

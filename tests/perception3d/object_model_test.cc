@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "curio/core/file.h"
+#include "curio/core/log.h"
 #include "curio/core/rng.h"
 #include "curio/perception3d/io.h"
 
@@ -202,6 +203,7 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
   ObjectModelOptions o = FastOptions();
   o.bundle_adjust = false;
   CompletenessOptions co;
+  log::SetLevel(log::Level::kDebug);
   std::vector<double> completeness = {0.0};
   std::vector<double> predicted_gain;
   for (double az : {0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0}) {
@@ -221,6 +223,8 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
     auto rep = AssessCompleteness(co, model);
     ASSERT_TRUE(rep.ok());
     completeness.push_back(rep->completeness);
+    const Eigen::Vector3d wd = (CameraTWorld(0, 30).inverse() * model.views[0].model_T_camera.inverse()).linear() * model.views.back().ViewDirection();
+    std::cout << "az " << az << " dir " << wd.transpose() << " completeness " << rep->completeness << "\n";
   }
   for (std::size_t i = 1; i < completeness.size(); ++i) {
     EXPECT_GE(completeness[i], completeness[i - 1] - 1e-12) << "after view " << i;
@@ -241,7 +245,10 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
     const Eigen::Vector3d world_dir =
         (CameraTWorld(0, 30).inverse() * model.views[0].model_T_camera.inverse()).linear() * g.direction;
     if (world_dir.z() < -0.9) has_bottom_gap = true;
-    if (std::abs(world_dir.z() - 0.5) < 0.1) has_band_gap = true;
+    if (std::abs(world_dir.z() - 0.5) < 0.1) {
+      has_band_gap = true;
+      std::cout << "band gap " << world_dir.transpose() << " p=" << g.detection << "\n";
+    }
   }
   EXPECT_TRUE(has_bottom_gap);
   EXPECT_FALSE(has_band_gap);

@@ -31,7 +31,9 @@
 namespace curio::perception3d {
 
 inline constexpr int kSiftDims = 128;
-inline constexpr int kShotDims = 352;
+/// Colour SHOT (CSHOT): 352 shape bins + 992 colour bins. Colour is what tells the sides of a
+/// symmetric textured box apart.
+inline constexpr int kShotDims = 1344;
 
 using SiftDescriptors = Eigen::Matrix<float, Eigen::Dynamic, kSiftDims, Eigen::RowMajor>;
 using ShotDescriptors = Eigen::Matrix<float, Eigen::Dynamic, kShotDims, Eigen::RowMajor>;

@@ -17,8 +17,11 @@ namespace curio::perception3d {
 struct SplitOptions {
   int patch_min_points = 30;  // smooth patches smaller than this are absorbed; >= 1.
   double normal_angle_deg = 25;  // neighbouring pixels with normals closer join a patch; (0, 180).
-  double colour_distance = 18;   // and colours closer than this (CIE Lab Delta E); > 0.
-  double merge_colour_distance = 22;  // patches merge across convex edges below this; > 0.
+  double colour_distance = 1000; // and colours closer than this (CIE Lab Delta E); > 0
+                                 // (large: geometry alone grows patches).
+  double merge_colour_distance = 6;   // patches also merge across concave edges below this
+                                      // Lab Delta E (about twice the just-noticeable 2.3); > 0.
+  double min_part_area_m2 = 0.0012;   // parts smaller than this (~3.5 x 3.5 cm) join a neighbour.
   int normal_step = 2;        // normals from neighbours +-step pixels away; >= 1.
   Status Validate() const;
 };
