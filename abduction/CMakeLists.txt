@@ -6,7 +6,8 @@ add_library(curio_abduction
   src/state.cc
   src/abduce.cc
   src/continual.cc
-  src/dot.cc)
+  src/dot.cc
+  src/synthetic.cc)
 add_library(curio::abduction ALIAS curio_abduction)
 target_include_directories(curio_abduction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(curio_abduction PUBLIC curio::core PRIVATE curio::warnings fmt::fmt)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
 
 #include "engine.h"
@@ -96,6 +97,42 @@ void ComputeBoundTables(Compiled& c) {
           if (a.lit.pred == kNone) continue;
           const auto& sub = c.reach[idx(a.lit.pred, r - 1)];
           for (std::size_t k = 0; k < w; ++k) set[k] |= sub[k];
+        }
+    }
+  // Leaves and the future-cost tables of the leaf bound (State::LowerBound).
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto pc = static_cast<std::size_t>(p_count);
+  c.leaf.assign(pc, 0);
+  for (int p = 0; p < p_count; ++p)
+    c.leaf[static_cast<std::size_t>(p)] =
+        c.rules_by_pred[static_cast<std::size_t>(p)].empty() &&
+        c.facts_by_pred[static_cast<std::size_t>(p)].empty();
+  c.fixed_min.assign(pc, inf);
+  for (const CRule& r : c.rules)
+    for (const CAnte& a : r.body)
+      if (a.lit.pred != kNone && a.fixed_cost)
+        c.fixed_min[static_cast<std::size_t>(a.lit.pred)] =
+            std::min(c.fixed_min[static_cast<std::size_t>(a.lit.pred)], *a.fixed_cost);
+  c.mm.assign(pc * pc * static_cast<std::size_t>(d1), inf);
+  auto mm = [&](int q, int r) {
+    return c.mm.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(q * d1 + r)) * pc);
+  };
+  for (int r = 1; r < d1; ++r)
+    for (int q = 0; q < p_count; ++q) {
+      auto row = mm(q, r);
+      std::copy(mm(q, r - 1), mm(q, r - 1) + static_cast<std::ptrdiff_t>(pc), row);
+      for (int ri : c.rules_by_pred[static_cast<std::size_t>(q)])
+        for (const CAnte& a : c.rules[static_cast<std::size_t>(ri)].body) {
+          const int b = a.lit.pred;
+          if (b == kNone || a.fixed_cost || a.mode != Mode::kAssume) continue;
+          row[b] = std::min(row[b], a.weight);
+          if (r >= 2) {
+            auto sub = mm(b, r - 1);
+            for (std::size_t p = 0; p < pc; ++p)
+              row[static_cast<std::ptrdiff_t>(p)] =
+                  std::min(row[static_cast<std::ptrdiff_t>(p)],
+                           a.weight * sub[static_cast<std::ptrdiff_t>(p)]);
+          }
         }
     }
   // How many places can produce a literal of each predicate: observations and body positions.
@@ -241,6 +278,19 @@ Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int ma
       cr.head = std::move(h);
       cr.body = body;
       cr.num_vars = static_cast<int>(vars.size());
+      for (const CAnte& a : cr.body) {
+        std::pair<int, int> key{kNone, kNone};
+        for (std::size_t bp = 0; bp < a.lit.args.size() && key.first == kNone; ++bp) {
+          if (a.lit.args[bp].kind != Term::Kind::kVariable) continue;
+          for (std::size_t hp = 0; hp < cr.head.args.size(); ++hp)
+            if (cr.head.args[hp].kind == Term::Kind::kVariable &&
+                cr.head.args[hp].var == a.lit.args[bp].var) {
+              key = {static_cast<int>(bp), static_cast<int>(hp)};
+              break;
+            }
+        }
+        cr.body_key.push_back(key);
+      }
       c.rules_by_pred[static_cast<std::size_t>(cr.head.pred)].push_back(
           static_cast<int>(c.rules.size()));
       c.rules.push_back(std::move(cr));

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "curio/abduction/abduce.h"
@@ -43,6 +44,9 @@ struct CRule {
   CLit head;
   std::vector<CAnte> body;
   int num_vars = 0;
+  // For each antecedent: an argument position whose term is a head variable, and that head
+  // position (kNone when there is none); used by the class-share bound.
+  std::vector<std::pair<int, int>> body_key;
 };
 
 /// The KB and one problem, interned: predicates are "name/arity" ids, symbols are ids.
@@ -66,6 +70,12 @@ struct Compiled {
   int words = 1;                                     // bitset words per predicate set
   std::vector<std::vector<std::uint64_t>> reach;     // [pred*(D+1)+r] -> bitset of preds
   std::vector<std::vector<double>> lbw;              // lower-bound multiplier
+  // Predicates with neither rules nor facts: their literals can only be assumed or factored.
+  std::vector<char> leaf;
+  // mm[(q*(D+1)+r)*P + p]: least product of antecedent weights on a backchaining path of 1..r
+  // steps from q to p (infinity when none); fixed_min[p]: least fixed antecedent cost of p.
+  std::vector<double> mm;
+  std::vector<double> fixed_min;
   int PredCount() const { return static_cast<int>(pred_names.size()); }
 };
 
@@ -116,20 +126,23 @@ class State {
   State(const Compiled& c, double assertion_cost) : c_(c), assertion_cost_(assertion_cost) {}
 
   struct Mark {
-    std::size_t cells, cell_args, lit_args, goals, neq, uf_trail, mods;
-    int next;
+    std::size_t cells, cell_args, lit_args, goals, neq, uf_trail, mods, agenda;
+    int top;
     double g;
   };
   Mark Save() const {
     return {cells_.size(), cell_args_.size(), lit_args_.size(), goals_.size(), neq_.size(),
-            uf_trail_.size(), mods_.size(), next_, g_};
+            uf_trail_.size(), mods_.size(), agenda_.size(), agenda_.empty() ? kNone : agenda_.back(),
+            g_};
   }
   void Undo(const Mark& m);
 
   /// Adds the observations; false when their built-ins are inconsistent.
   bool Init();
-  bool Complete() const { return next_ == static_cast<int>(goals_.size()); }
-  int next() const { return next_; }
+  bool Complete() const { return agenda_.empty(); }
+  /// The goal decided next: the newest open goal, so a goal's antecedents are resolved right
+  /// after it (depth first) and their cost shows in the bound early.
+  int next() const { return agenda_.back(); }
   double g() const { return g_; }
   const std::vector<Goal>& goals() const { return goals_; }
 
@@ -161,6 +174,9 @@ class State {
   bool Backchain(int gi, int rule);
   /// True when goal `gi` joining group `root` would make an explanation circular.
   bool CreatesCycle(int gi, int root) const;
+  /// Lower bound on what open goal j pays through its own fate (class shares; see LowerBound).
+  double ShareBound(int j, const std::vector<std::uint64_t>& twice) const;
+  bool Unifiable(int a, int b) const;  // no constant clash between the two terms
   void Modify(int gi);  // records goals_[gi] before a change
   void SetPay(int root, double gmin, bool explained, int explainer);
   Term Resolve(int c) const;
@@ -177,8 +193,14 @@ class State {
   std::vector<Goal> goals_;
   std::vector<std::pair<int, int>> neq_;
   std::vector<std::pair<int, Goal>> mods_;
-  int next_ = 0;
+  std::vector<int> agenda_;  // open goals, the next one last
   double g_ = 0.0;
+  bool Decided(int i) const { return goals_[static_cast<std::size_t>(i)].fate != Fate::kOpen; }
+  // Scratch buffers of LowerBound (no allocation per call).
+  mutable std::vector<std::uint64_t> scratch_once_, scratch_twice_, scratch_group_;
+  mutable std::vector<double> scratch_future_;
+  mutable std::vector<int> scratch_leaf_;
+  mutable std::vector<std::pair<int, double>> scratch_buckets_;
 };
 
 }  // namespace curio::abduction::internal

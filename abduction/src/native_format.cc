@@ -229,6 +229,13 @@ class Parser {
   }
 
   Result<Term> ParseTerm() {
+    struct Depth {
+      int& d;
+      explicit Depth(int& x) : d(++x) {}
+      ~Depth() { --d; }
+    } guard(depth_);
+    if (depth_ > kMaxTermDepth)
+      return Error(Peek(), fmt::format("term nesting deeper than {}", kMaxTermDepth));
     const Token t = Next();
     switch (t.kind) {
       case Tok::kVar: return Term::Var(t.text);
@@ -327,8 +334,10 @@ class Parser {
     return r;
   }
 
+  static constexpr int kMaxTermDepth = 200;
   std::vector<Token> toks_;
   std::size_t pos_ = 0;
+  int depth_ = 0;
   std::string file_;
   KbDefaults defaults_;
 };

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 #include "engine.h"
 
@@ -53,7 +54,8 @@ void State::Undo(const Mark& m) {
   lit_args_.resize(m.lit_args);
   goals_.resize(m.goals);
   neq_.resize(m.neq);
-  next_ = m.next;
+  agenda_.resize(m.agenda);
+  if (m.agenda > 0) agenda_.back() = m.top;
   g_ = m.g;
 }
 
@@ -171,19 +173,21 @@ bool State::Init() {
     g.cost = c_.obs_cost[i];
     goals_.push_back(g);
   }
+  for (int i = static_cast<int>(goals_.size()) - 1; i >= 0; --i) agenda_.push_back(i);
   return NeqHolds();
 }
 
 void State::Choices(const AbductionOptions& o, std::vector<Choice>& out) const {
   out.clear();
-  const Goal& g = goals_[U(next_)];
+  const int cur = next();
+  const Goal& g = goals_[U(cur)];
   for (int f : c_.facts_by_pred[U(g.pred)]) out.push_back({ChoiceKind::kFact, f, kNone, 0.0});
   if (g.mode == Mode::kProve) return;
   const bool can_backchain = g.mode == Mode::kAssume && g.depth < o.max_depth;
   const std::vector<int>& rules = c_.rules_by_pred[U(g.pred)];
-  for (int i = 0; i < next_; ++i) {
+  for (int i = 0; i < static_cast<int>(goals_.size()); ++i) {
     const Goal& r = goals_[U(i)];
-    if (r.pred != g.pred || r.group != i) continue;
+    if (r.pred != g.pred || r.group != i || !Decided(i)) continue;
     const bool assertion_group = r.fate == Fate::kAsserted;
     if (g.mode == Mode::kAssume) {
       if (assertion_group) continue;
@@ -209,6 +213,7 @@ bool State::Backchain(int gi, int rule) {
   }
   const double cost = goals_[U(gi)].cost;
   const int depth = goals_[U(gi)].depth + 1;
+  const int first_child = static_cast<int>(goals_.size());
   for (const CAnte& a : r.body) {
     std::vector<int> args;
     for (const CTerm& t : a.lit.args) args.push_back(Materialise(t, vars));
@@ -234,6 +239,7 @@ bool State::Backchain(int gi, int rule) {
     ng.parent = gi;
     goals_.push_back(ng);
   }
+  for (int i = static_cast<int>(goals_.size()) - 1; i >= first_child; --i) agenda_.push_back(i);
   return true;
 }
 
@@ -253,9 +259,9 @@ bool State::CreatesCycle(int gi, int root) const {
   while (!stack.empty()) {
     const int grp = stack.back();
     stack.pop_back();
-    for (int x = 0; x < next_; ++x) {
+    for (int x = 0; x < static_cast<int>(goals_.size()); ++x) {
       const Goal& g = goals_[U(x)];
-      if (g.parent == kNone || g.group == kNone || goals_[U(g.parent)].group != grp) continue;
+      if (!Decided(x) || g.parent == kNone || g.group == kNone || goals_[U(g.parent)].group != grp) continue;
       if (g.group == target) return true;
       if (!seen[U(g.group)]) {
         seen[U(g.group)] = 1;
@@ -267,8 +273,8 @@ bool State::CreatesCycle(int gi, int root) const {
 }
 
 bool State::Apply(const AbductionOptions& o, const Choice& ch) {
-  const int gi = next_;
-  ++next_;
+  const int gi = agenda_.back();
+  agenda_.pop_back();
   Modify(gi);
   Goal& g = goals_[U(gi)];
   bool ok = true;
@@ -328,38 +334,60 @@ bool State::Apply(const AbductionOptions& o, const Choice& ch) {
   return ok && NeqHolds();
 }
 
+// Admissible bound = (a) + (b) + (c):
+//  (a) leaf predicates (no rules, no facts): every literal must end in a group that pays its
+//      minimum member cost. Literals with different constants at one argument position can never
+//      be factored, so each constant value needs its own group: sum over values of the cheapest
+//      literal that could join (same constant or a variable there), capped by the cheapest
+//      literal of that predicate a remaining goal could still create (F_p).
+//  (b) groups of other predicates pay, unless a remaining goal could still join them.
+//  (c) remaining goals of other predicates that nothing can factor with pay at least
+//      cost × lbw (the cheapest unshared explanation).
 double State::LowerBound() const {
-  const int p_count = c_.PredCount();
   const int d1 = c_.max_depth + 1;
   const std::size_t w = U(c_.words);
-  std::vector<std::uint64_t> once(w, 0), twice(w, 0);
+  const std::size_t pc = U(c_.PredCount());
+  const double inf = std::numeric_limits<double>::infinity();
+  scratch_once_.assign(w, 0);
+  scratch_twice_.assign(w, 0);
+  scratch_future_.assign(pc, inf);
   auto bit = [](const std::vector<std::uint64_t>& s, int p) {
     return ((s[U(p / 64)] >> (p % 64)) & 1U) != 0;
   };
   const int n = static_cast<int>(goals_.size());
-  for (int j = next_; j < n; ++j) {
+  for (int j : agenda_) {
     const Goal& g = goals_[U(j)];
-    const int r = g.mode == Mode::kAssume ? c_.max_depth - g.depth : 0;
-    const auto& set = c_.reach[U(g.pred * d1 + std::max(r, 0))];
+    const int r = g.mode == Mode::kAssume ? std::max(0, c_.max_depth - g.depth) : 0;
+    const auto& set = c_.reach[U(g.pred * d1 + r)];
     for (std::size_t k = 0; k < w; ++k) {
-      twice[k] |= once[k] & set[k];
-      once[k] |= set[k];
+      scratch_twice_[k] |= scratch_once_[k] & set[k];
+      scratch_once_[k] |= set[k];
+    }
+    if (r >= 1) {
+      const double* row = c_.mm.data() + U(g.pred * d1 + r) * pc;
+      for (std::size_t p = 0; p < pc; ++p)
+        if (row[p] < inf) scratch_future_[p] = std::min(scratch_future_[p], g.cost * row[p]);
     }
   }
-  (void)p_count;
-  double lb = g_;
-  std::vector<std::uint64_t> has_group(w, 0);
-  for (int i = 0; i < next_; ++i) {
+  double lb = 0.0;
+  scratch_group_.assign(w, 0);
+  for (int i = 0; i < n; ++i) {
     const Goal& r = goals_[U(i)];
-    if (r.group != i) continue;
-    has_group[U(r.pred / 64)] |= std::uint64_t{1} << (r.pred % 64);
-    // A group a later literal may still join can become cheaper, or explained.
-    if (!r.explained && bit(once, r.pred)) lb -= r.gmin;
+    if (r.group != i || !Decided(i)) continue;
+    scratch_group_[U(r.pred / 64)] |= std::uint64_t{1} << (r.pred % 64);
+    if (c_.leaf[U(r.pred)] && r.fate != Fate::kAsserted) continue;  // counted in (a)
+    if (!r.explained && !bit(scratch_once_, r.pred)) lb += r.gmin;     // (b)
   }
-  for (int j = next_; j < n; ++j) {
+  for (int j : agenda_) {  // (c)
     const Goal& g = goals_[U(j)];
     if (g.mode == Mode::kProve) continue;
-    if (!c_.facts_by_pred[U(g.pred)].empty() || bit(has_group, g.pred) || bit(twice, g.pred))
+    if (c_.leaf[U(g.pred)] && g.mode == Mode::kAssume) continue;
+    if (g.mode == Mode::kAssume && c_.facts_by_pred[U(g.pred)].empty()) {
+      lb += ShareBound(j, scratch_twice_);
+      continue;
+    }
+    if (!c_.facts_by_pred[U(g.pred)].empty() || bit(scratch_group_, g.pred) ||
+        bit(scratch_twice_, g.pred))
       continue;
     if (g.mode == Mode::kAssert) {
       lb += g.cost;
@@ -368,7 +396,154 @@ double State::LowerBound() const {
     const int r = std::max(0, c_.max_depth - g.depth);
     lb += g.cost * c_.lbw[U(g.pred)][U(r)];
   }
-  return std::max(lb, 0.0);
+  // (a): literals of leaf predicates, bucketed by predicate.
+  scratch_leaf_.clear();
+  for (int j = 0; j < n; ++j) {
+    const Goal& g = goals_[U(j)];
+    if (g.mode == Mode::kAssume && c_.leaf[U(g.pred)]) scratch_leaf_.push_back(j);
+  }
+  std::sort(scratch_leaf_.begin(), scratch_leaf_.end(), [&](int a, int b) {
+    return goals_[U(a)].pred < goals_[U(b)].pred;
+  });
+  for (std::size_t s = 0; s < scratch_leaf_.size();) {
+    const int pred = goals_[U(scratch_leaf_[s])].pred;
+    std::size_t e = s;
+    while (e < scratch_leaf_.size() && goals_[U(scratch_leaf_[e])].pred == pred) ++e;
+    const double future = std::min(scratch_future_[U(pred)], c_.fixed_min[U(pred)]);
+    double all_min = future;
+    for (std::size_t k = s; k < e; ++k) all_min = std::min(all_min, goals_[U(scratch_leaf_[k])].cost);
+    double best = all_min;  // at least one group
+    const int arity = c_.pred_arity[U(pred)];
+    for (int pos = 0; pos < arity; ++pos) {
+      scratch_buckets_.clear();
+      double var_min = future;
+      for (std::size_t k = s; k < e; ++k) {
+        const Goal& g = goals_[U(scratch_leaf_[k])];
+        const int t = Find(lit_args_[U(g.first + pos)]);
+        if (cells_[U(t)].kind == Term::Kind::kConstant)
+          scratch_buckets_.emplace_back(cells_[U(t)].sym, g.cost);
+        else
+          var_min = std::min(var_min, g.cost);
+      }
+      if (scratch_buckets_.size() < 2) continue;
+      std::sort(scratch_buckets_.begin(), scratch_buckets_.end());
+      double sum = 0.0;
+      for (std::size_t k = 0; k < scratch_buckets_.size();) {
+        std::size_t m = k;
+        double v = var_min;
+        while (m < scratch_buckets_.size() && scratch_buckets_[m].first == scratch_buckets_[k].first)
+          v = std::min(v, scratch_buckets_[m++].second);
+        sum += v;
+        k = m;
+      }
+      best = std::max(best, sum);
+    }
+    lb += best;
+    s = e;
+  }
+  return lb;
+}
+
+bool State::Unifiable(int a, int b) const {
+  a = Find(a);
+  b = Find(b);
+  const Cell& ca = cells_[U(a)];
+  const Cell& cb = cells_[U(b)];
+  if (ca.kind == Term::Kind::kConstant && cb.kind == Term::Kind::kConstant) return ca.sym == cb.sym;
+  return true;
+}
+
+// Class-share bound for an open goal g of a predicate with rules (no facts). Its fate is one of:
+//  - assume: pays g.cost, unless another literal could factor with it (then 0);
+//  - join an earlier group: 0;
+//  - backchain on rule R: each antecedent of a leaf predicate whose argument `pos` is bound to a
+//    constant k of g lands in the class (pred, pos, k). A class with no current literal that
+//    could join it will pay at least the cheapest cost any producer could give it; the m goals
+//    that could produce it share that payment, so each is charged 1/m of it (sum <= the pay).
+// The bound is the minimum over the fates (Hobbs et al. 1993 cost semantics; admissible).
+double State::ShareBound(int j, const std::vector<std::uint64_t>& twice) const {
+  const Goal& g = goals_[U(j)];
+  const int n = static_cast<int>(goals_.size());
+  const int d1 = c_.max_depth + 1;
+  const std::size_t pc = U(c_.PredCount());
+  auto bit = [](const std::vector<std::uint64_t>& s, int p) {
+    return ((s[U(p / 64)] >> (p % 64)) & 1U) != 0;
+  };
+  // assume / join
+  bool sharable = bit(twice, g.pred);
+  for (int i = 0; i < n && !sharable; ++i) {
+    if (i == j) continue;
+    const Goal& o = goals_[U(i)];
+    if (o.pred != g.pred || o.mode == Mode::kProve) continue;
+    bool ok = true;
+    for (int a = 0; a < g.n && ok; ++a)
+      ok = Unifiable(lit_args_[U(g.first + a)], lit_args_[U(o.first + a)]);
+    sharable = ok;
+  }
+  double best = sharable ? 0.0 : g.cost;
+  if (best == 0.0 || g.depth >= c_.max_depth) return best;
+  for (int ri : c_.rules_by_pred[U(g.pred)]) {
+    const CRule& rule = c_.rules[U(ri)];
+    // The head must be unifiable with g (constants of the head against g's).
+    bool head_ok = true;
+    for (int a = 0; a < g.n && head_ok; ++a) {
+      const CTerm& h = rule.head.args[U(a)];
+      if (h.kind != Term::Kind::kConstant) continue;
+      const int t = Find(lit_args_[U(g.first + a)]);
+      head_ok = cells_[U(t)].kind != Term::Kind::kConstant || cells_[U(t)].sym == h.sym;
+    }
+    if (!head_ok) continue;
+    double sum = 0.0;
+    for (std::size_t b = 0; b < rule.body.size(); ++b) {
+      const CAnte& ante = rule.body[b];
+      const int q = ante.lit.pred;
+      if (q == kNone || !c_.leaf[U(q)] || ante.mode != Mode::kAssume || ante.fixed_cost) continue;
+      // The class is (q, pos, k) when the antecedent's argument pos is bound to g's constant k,
+      // otherwise every literal of q (one group at least).
+      const auto [pos, hp] = rule.body_key[b];
+      int k = kNone;
+      if (pos != kNone) {
+        const int kc = Find(lit_args_[U(g.first + hp)]);
+        if (cells_[U(kc)].kind == Term::Kind::kConstant) k = cells_[U(kc)].sym;
+      }
+      // A current literal of q that could be in the class: then the class is counted in (a).
+      bool current = false;
+      for (int i = 0; i < n && !current; ++i) {
+        const Goal& o = goals_[U(i)];
+        if (o.pred != q) continue;
+        if (k == kNone) {
+          current = true;
+          break;
+        }
+        const Cell& cell = cells_[U(Find(lit_args_[U(o.first + pos)]))];
+        current = cell.kind != Term::Kind::kConstant || cell.sym == k;
+      }
+      if (current) continue;
+      // Producers: open goals that can reach q (and, for a keyed class, mention k or a variable).
+      int m = 0;
+      double cheapest = std::numeric_limits<double>::infinity();
+      for (int i : agenda_) {
+        const Goal& o = goals_[U(i)];
+        if (o.mode != Mode::kAssume) continue;
+        const int r = std::max(0, c_.max_depth - o.depth);
+        if (r < 1) continue;
+        const double mult = c_.mm[U(o.pred * d1 + r) * pc + U(q)];
+        if (!(mult < std::numeric_limits<double>::infinity())) continue;
+        bool mentions = k == kNone;
+        for (int a = 0; a < o.n && !mentions; ++a) {
+          const Cell& cell = cells_[U(Find(lit_args_[U(o.first + a)]))];
+          mentions = cell.kind != Term::Kind::kConstant || cell.sym == k;
+        }
+        if (!mentions) continue;
+        ++m;
+        cheapest = std::min(cheapest, o.cost * mult);
+      }
+      if (m > 0) sum += cheapest / m;
+    }
+    best = std::min(best, sum);
+    if (best == 0.0) break;
+  }
+  return best;
 }
 
 bool State::GroundEquals(int cell, const CTerm& t) const {
@@ -423,7 +598,10 @@ Literal State::ResolveGoal(const Goal& g) const {
 Proof State::Extract(const AbductionOptions& o) const {
   (void)o;
   Proof p;
-  p.cost = g_;
+  // Recomputed from the groups rather than the running sum, so no rounding residue remains.
+  p.cost = 0.0;
+  for (std::size_t i = 0; i < goals_.size(); ++i)
+    if (goals_[i].group == static_cast<int>(i)) p.cost += Pay(goals_[i]);
   const int n = static_cast<int>(goals_.size());
   for (int i = 0; i < n; ++i) {
     const Goal& g = goals_[U(i)];

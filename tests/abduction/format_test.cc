@@ -81,3 +81,94 @@ TEST(abduction_LispFormat, WritesWhatItReads) {
 
 }  // namespace
 }  // namespace curio::abduction
+
+namespace curio::abduction {
+namespace {
+
+struct BadCase {
+  const char* file;
+  int line;
+  int column;
+  const char* message;
+};
+
+class abduction_BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(abduction_BadInput, GivesTheExactLocatedMessage) {
+  const BadCase& c = GetParam();
+  const std::string path = std::string(CURIO_TEST_DATA_DIR) + "/abduction/bad/" + c.file;
+  Result<Document> d = ReadDocument(path);
+  ASSERT_FALSE(d.ok()) << c.file;
+  EXPECT_EQ(d.error().location().file, path);
+  EXPECT_EQ(d.error().location().line, c.line) << d.error();
+  EXPECT_EQ(d.error().location().column, c.column) << d.error();
+  EXPECT_EQ(d.error().message(), c.message);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Corpus, abduction_BadInput,
+    ::testing::Values(
+        BadCase{"arity_clash.abd", 2, 1,
+                "rule \"r2\": arity clash: predicate \"p\" used with 2 argument(s) here and 1 in "
+                "rule \"r1\" at " CURIO_TEST_DATA_DIR "/abduction/bad/arity_clash.abd:1:1"},
+        BadCase{"arity_clash.lisp", 2, 1,
+                "rule \"s\": arity clash: predicate \"p\" used with 2 argument(s) here and 1 in "
+                "rule \"r\" at " CURIO_TEST_DATA_DIR "/abduction/bad/arity_clash.lisp:1:1"},
+        BadCase{"assert_and_prove.abd", 1, 12,
+                "antecedent p(X) cannot be both asserted '!' and proved '?'"},
+        BadCase{"bad_char.abd", 1, 18, "unexpected character '$'"},
+        BadCase{"bad_weight.abd", 1, 10, "expected a number for the weight, got \"abc\""},
+        BadCase{"missing_arrow.abd", 1, 15, "rule \"r1\": expected \"->\" before \".\""},
+        BadCase{"negative_cost.lisp", 1, 21,
+                "literal \"p\": expected a number >= 0 after ':', got \":-3\""},
+        BadCase{"neq_head.abd", 1, 1,
+                "rule \"r1\": \"!=\" is not allowed in a head (use it in the body)"},
+        BadCase{"nonground_fact.abd", 1, 1,
+                "fact p(X) must be ground (variables start with an upper-case letter or '_')"},
+        BadCase{"stray_paren.lisp", 1, 30, "unbalanced ')'"},
+        BadCase{"unclosed_args.abd", 2, 1,
+                "expected ',' or ')' in the arguments of \"q\", got end of input"},
+        BadCase{"unclosed_paren.lisp", 2, 1,
+                "expected ')' to close the list opened at 1:1, got end of input"},
+        BadCase{"unknown_statement.lisp", 1, 1,
+                "unknown statement \"(Q\"; expected (B ...) or (O ...)"},
+        BadCase{"unterminated_quote.abd", 1, 7, "unterminated quoted name (missing ')"},
+        BadCase{"variable_literal.abd", 2, 5,
+                "expected a literal, got the variable X (predicates start with a lower-case "
+                "letter)"},
+        BadCase{"xor.lisp", 1, 13, "constraint \"(xor\" is not supported"}));
+
+TEST(abduction_BadInput, ObservationArityClashIsReportedByAbduce) {
+  Result<Document> d = ParseDocument("r1: p(X) -> q(X).\nproblem z.\nobs q(a, b).\n", "k.abd");
+  ASSERT_TRUE(d.ok()) << d.error();
+  Result<AbductionResult> r = Abduce({}, d->kb, d->problems[0]);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message(),
+            "problem \"z\": observation q(a, b): arity clash: predicate \"q\" has 2 argument(s) "
+            "here and 1 in the knowledge base");
+}
+
+TEST(abduction_BadInput, NestingTooDeepIsAnErrorNotACrash) {
+  std::string deep(5000, '(');
+  Result<Document> d = ParseDocument(deep, "deep.lisp");
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message(), "nesting deeper than 200 lists");
+  std::string native = "obs p(" + std::string(3000, 'f') + ").\n";
+  EXPECT_TRUE(ParseDocument(native, "long.abd").ok());
+}
+
+}  // namespace
+}  // namespace curio::abduction
+
+namespace curio::abduction {
+namespace {
+TEST(abduction_BadInput, DeepNativeTermsAreAnError) {
+  std::string t = "obs p(";
+  for (int i = 0; i < 300; ++i) t += "f(";
+  t += "a" + std::string(300, ')') + ").\n";
+  Result<Document> d = ParseDocument(t, "deep.abd");
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().message(), "term nesting deeper than 200");
+}
+}  // namespace
+}  // namespace curio::abduction
