@@ -5,7 +5,9 @@ add_library(curio_kde
   src/compression.cc
   src/unlearning.cc
   src/concept_learner.cc
-  src/util.cc)
+  src/util.cc
+  src/dataset.cc
+  src/evaluation.cc)
 add_library(curio::kde ALIAS curio_kde)
 target_include_directories(curio_kde PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(curio_kde PUBLIC curio::core Eigen3::Eigen PRIVATE curio::warnings fmt::fmt)

@@ -80,6 +80,7 @@ OnlineKdeOptions ConceptLearnerOptions::GeorgeKdeOptions() {
   o.compression_threshold = 0.01;
   o.discrimination_threshold = 0.002;
   o.component_budget = 5;
+  o.bandwidth_method = BandwidthMethod::kDiagonal;  // Maggot v3.4 default (applyapproximation)
   return o;
 }
 
@@ -579,14 +580,19 @@ Result<ConceptLearner> ConceptLearner::FromJson(const json::Json& j, const Locat
   return learner;
 }
 
-Status SaveConceptLearner(const std::string& path, const ConceptLearner& learner) {
-  const std::string payload = learner.ToJson().dump(1) + "\n";
+Status SaveConceptLearner(const std::string& path, const ConceptLearner& learner,
+                          const InputScaling& scaling, const AtomicWriteOptions& write) {
+  json::Json j = learner.ToJson();
+  if (!scaling.empty())
+    j["input_scaling"] = {{"mean", internal::ToJsonArray(scaling.mean)},
+                          {"sd", internal::ToJsonArray(scaling.sd)}};
+  const std::string payload = j.dump(1) + "\n";
   const std::string header =
       fmt::format("{} {} fnv1a64:{}\n", kMagic, kLearnerVersion, Fnv1a64Hex(payload));
-  return WriteFileAtomically(path, header + payload);
+  return WriteFileAtomically(path, header + payload, write);
 }
 
-Result<ConceptLearner> LoadConceptLearner(const std::string& path) {
+Result<ConceptLearner> LoadConceptLearner(const std::string& path, InputScaling* scaling) {
   CURIO_ASSIGN_OR_RETURN(std::string content, ReadFile(path));
   const std::size_t nl = content.find('\n');
   const std::string_view first = std::string_view(content).substr(0, nl);
@@ -611,7 +617,17 @@ Result<ConceptLearner> LoadConceptLearner(const std::string& path) {
                                    actual, parts[2], payload.size()),
                        Location{path, 1, 0, ""});
   CURIO_ASSIGN_OR_RETURN(json::Json j, json::Parse(payload, path, 2));
-  return ConceptLearner::FromJson(j, Location{path, 0, 0, ""});
+  const Location where{path, 0, 0, ""};
+  CURIO_ASSIGN_OR_RETURN(ConceptLearner learner, ConceptLearner::FromJson(j, where));
+  if (const auto it = j.find("input_scaling"); it != j.end()) {
+    const Location sw{path, 0, 0, "input_scaling"};
+    InputScaling s;
+    CURIO_ASSIGN_OR_RETURN(s.mean, internal::VectorFromJson(*it, "mean", learner.dim(), sw));
+    CURIO_ASSIGN_OR_RETURN(s.sd, internal::VectorFromJson(*it, "sd", learner.dim(), sw));
+    if ((s.sd.array() <= 0.0).any()) return InvalidData("scale factors must be > 0", sw);
+    if (scaling != nullptr) *scaling = std::move(s);
+  }
+  return learner;
 }
 
 }  // namespace curio::kde

@@ -53,6 +53,8 @@ Status OnlineKdeOptions::Validate() const {
                               "ridge_regularizer", ridge_regularizer, ">= 0"));
   CURIO_RETURN_IF_ERROR(Check(singular_eigen_ratio > 0.0 && singular_eigen_ratio < 1.0,
                               "singular_eigen_ratio", singular_eigen_ratio, "in (0, 1)"));
+  CURIO_RETURN_IF_ERROR(Check(low_sample_floor >= 0.0 && std::isfinite(low_sample_floor),
+                              "low_sample_floor", low_sample_floor, ">= 0"));
   CURIO_RETURN_IF_ERROR(Check(default_variance > 0.0 && std::isfinite(default_variance),
                               "default_variance", default_variance, "> 0"));
   return Status::Ok();
@@ -165,6 +167,15 @@ void OnlineKde::AddPoint(const Eigen::VectorXd& x, double weight, bool allow_sho
       c.mean = merged.mean;
       c.cov = merged.cov;
       c.detail = std::move(detail);
+      // A component that keeps absorbing points would never be compressed and so never
+      // revitalised: check its detailed model right away (Kristan et al. 2011 §4.3).
+      if (options_.revitalize) {
+        std::vector<Component> one = {std::move(c)};
+        stats_.revitalised +=
+            internal::RevitaliseComponents(one, bandwidth_, options_.compression_threshold);
+        components_[best_i] = std::move(one[0]);
+        for (std::size_t k = 1; k < one.size(); ++k) components_.push_back(std::move(one[k]));
+      }
       return;
     }
   }
@@ -180,7 +191,7 @@ namespace internal {
 
 Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_eff,
                                 BandwidthMethod method, double singular_eigen_ratio,
-                                Eigen::MatrixXd* null_projector) {
+                                double low_sample_floor, Eigen::MatrixXd* null_projector) {
   const Eigen::Index d = comps.front().mean.size();
   Mixture m;
   for (const Component& c : comps) m.push_back({c.weight, c.mean, c.cov});
@@ -218,8 +229,9 @@ Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_ef
   const double kd = static_cast<double>(k);
   const double nn = std::max(n_eff, 1.0);
   // Pilot: Silverman's normal-reference bandwidth in whitened space, G = g I (Kristan et al.
-  // 2011 eq. 15).
-  const double pilot = std::pow(4.0 / ((kd + 2.0) * nn), 2.0 / (kd + 4.0));
+  // 2011 eq. 15). Both factors of a pair are convolved with G, hence 2G in A below.
+  const double silverman = std::pow(4.0 / ((kd + 2.0) * nn), 2.0 / (kd + 4.0));
+  const double pilot = 2.0 * silverman;
   const double log2pi = std::log(2.0 * std::numbers::pi);
   // R(p, F, G) = sum_ij a_i a_j N(D; 0, A^-1) [2 tr(AB) + tr^2(C)], A = (S_i + S_j + G)^-1,
   // B = A - 2 A D D^T A, C = A - A D D^T A (eq. 14 with F = I); tr(AB) = tr(A^2) - 2 a^T A a and
@@ -270,8 +282,12 @@ Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_ef
                          (kd + 4.0);
     h2 = std::exp(2.0 * log_h);
   } else {
-    h2 = pilot;
+    h2 = silverman;
   }
+  // Low-sample regulariser: with few samples per dimension R is dominated by the self-terms of
+  // the point components and h collapses (the okde-java failure on wine and breast cancer); h^2 is
+  // kept above min(1, low_sample_floor (k+2)/N) times Silverman's h^2, which fades out as N grows.
+  h2 = std::max(h2, std::min(1.0, low_sample_floor * (kd + 2.0) / nn) * silverman);
   return h2 * u * lam.asDiagonal() * u.transpose();
 }
 
@@ -281,7 +297,8 @@ void OnlineKde::RefreshBandwidth() {
   if (components_.empty()) return;
   Eigen::MatrixXd p0;
   Eigen::MatrixXd h = internal::PluginBandwidth(components_, n_eff_, options_.bandwidth_method,
-                                                options_.singular_eigen_ratio, &p0);
+                                                options_.singular_eigen_ratio,
+                                                options_.low_sample_floor, &p0);
   Eigen::MatrixXd ref;
   if (reference_cov_.size() > 0) {
     ref = reference_cov_;
@@ -392,6 +409,7 @@ json::Json OptionsToJson(const OnlineKdeOptions& o) {
           {"null_regularizer", o.null_regularizer},
           {"ridge_regularizer", o.ridge_regularizer},
           {"singular_eigen_ratio", o.singular_eigen_ratio},
+          {"low_sample_floor", o.low_sample_floor},
           {"default_variance", o.default_variance}};
 }
 
@@ -423,6 +441,7 @@ Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& o
   CURIO_ASSIGN_OR_RETURN(o.ridge_regularizer, json::GetNumber(jo, "ridge_regularizer", ow));
   CURIO_ASSIGN_OR_RETURN(o.singular_eigen_ratio, json::GetNumber(jo, "singular_eigen_ratio", ow));
   CURIO_ASSIGN_OR_RETURN(o.default_variance, json::GetNumber(jo, "default_variance", ow));
+  CURIO_ASSIGN_OR_RETURN(o.low_sample_floor, json::GetNumber(jo, "low_sample_floor", ow));
   if (Status st = o.Validate(); !st.ok()) return InvalidData(st.message(), ow);
   return o;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "curio/core/file.h"
 #include "curio/core/json.h"
 #include "curio/core/result.h"
 #include "curio/core/status.h"
@@ -46,7 +47,8 @@ struct ConceptLearnerOptions {
   int introspection_samples_per_feature = 100;  // ODKDEintrospect: 100 x |features| per value.
   Status Validate() const;
 
-  /// odKDE settings used by George: D_th 0.01, discriminative 0.002, 5 components.
+  /// odKDE settings used by George: D_th 0.01, discriminative 0.002, 5 components, and the
+  /// diagonal bandwidth approximation that George's Maggot v3.4 used by default.
   static OnlineKdeOptions GeorgeKdeOptions();
 };
 
@@ -149,10 +151,19 @@ class ConceptLearner {
   int learned_since_selection_ = 0;
 };
 
+/// Optional per-feature input scaling stored with a model (x -> (x - mean) / sd), e.g. the
+/// z-scoring of the data the model was fitted on. Empty vectors = none.
+struct InputScaling {
+  Eigen::VectorXd mean, sd;
+  bool empty() const { return mean.size() == 0; }
+};
+
 /// Model files: a first line `curio-kde-model <version> fnv1a64:<hash of the rest>` then JSON.
 /// Written atomically (temp + fsync + rename): a failed save leaves the previous file untouched.
-Status SaveConceptLearner(const std::string& path, const ConceptLearner& learner);
+Status SaveConceptLearner(const std::string& path, const ConceptLearner& learner,
+                          const InputScaling& scaling = {},
+                          const AtomicWriteOptions& write = {});
 /// Refuses a corrupt, truncated or foreign file with InvalidData naming the path and the cause.
-Result<ConceptLearner> LoadConceptLearner(const std::string& path);
+Result<ConceptLearner> LoadConceptLearner(const std::string& path, InputScaling* scaling = nullptr);
 
 }  // namespace curio::kde

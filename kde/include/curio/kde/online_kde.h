@@ -49,6 +49,8 @@ struct OnlineKdeOptions {
   double ridge_regularizer = 0.01;    // >= 0.
   double singular_eigen_ratio = 1e-7; // eigenvalues below ratio * largest are "singular"; > 0.
   double default_variance = 1.0;      // reference variance per feature before any is known; > 0.
+  // Low-sample floor: h^2 >= min(1, low_sample_floor (k+2)/N_eff) h^2_Silverman in whitened space.
+  double low_sample_floor = 2.0;      // >= 0; 0 = the plain plug-in bandwidth.
   Status Validate() const;
   friend bool operator==(const OnlineKdeOptions&, const OnlineKdeOptions&) = default;
 };
@@ -159,7 +161,7 @@ namespace internal {
 /// Plug-in AMISE bandwidth of a sample model (exposed for tests and the benchmark).
 Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_eff,
                                 BandwidthMethod method, double singular_eigen_ratio,
-                                Eigen::MatrixXd* null_projector);
+                                double low_sample_floor, Eigen::MatrixXd* null_projector);
 }  // namespace internal
 
 }  // namespace curio::kde
