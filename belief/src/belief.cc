@@ -252,7 +252,7 @@ Status ValidateDistribution(const Distribution& d, const Location& where) {
   }
   const double mass = Mass(d);
   if (mass > 1.0 + 1e-6)
-    return InvalidData(fmt::format("probabilities sum to {}; must be <= 1", mass), where);
+    return InvalidData(fmt::format("probabilities sum to {:.6g}; must be <= 1", mass), where);
   return Status::Ok();
 }
 

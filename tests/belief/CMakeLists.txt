@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: MIT
 # Test suites are named belief_<file> so that `ctest -R '^belief'` selects exactly this library.
-set(BELIEF_TESTS fuzzy binder fusion store)
+set(BELIEF_TESTS fuzzy binder fusion store scene_io)
+curio_add_test(NAME belief_worked_example_test SOURCES worked_example_test.cc LIBS curio::belief)
 foreach(name ${BELIEF_TESTS})
   curio_add_test(NAME belief_${name}_test SOURCES ${name}_test.cc LIBS curio::belief)
 endforeach()
+curio_add_test(NAME belief_mln_binder_test SOURCES mln_binder_test.cc LIBS curio::belief curio::mln)

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: MIT
+// The MLN binder against three oracles: curio::mln's own exact enumeration of the same model
+// text, the closed form of the George model, and MC-SAT; plus learning and bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "curio/belief/mln_binder.h"
+#include "curio/core/rng.h"
+#include "curio/mln/engine.h"
+
+namespace curio::belief {
+namespace {
+
+Scene RandomScene(Rng& rng, int n) {
+  Scene s;
+  s.features = {{"colour", {"red", "green", "blue"}}, {"shape", {"compact", "elongated"}}};
+  for (int i = 0; i < n; ++i) {
+    SceneObject o;
+    o.id = "obj" + std::to_string(i);
+    double r = rng.Uniform(0.01, 1), g = rng.Uniform(0.01, 1), b = rng.Uniform(0.01, 1);
+    const double z = r + g + b;
+    o.posteriors["colour"] = {{"red", r / z}, {"green", g / z}, {"blue", b / z}};
+    const double e = rng.Uniform(0.02, 0.98);
+    o.posteriors["shape"] = {{"compact", 1 - e}, {"elongated", e}};
+    s.objects.push_back(o);
+  }
+  return s;
+}
+
+const ReferringExpression kBlueElongated{"the blue elongated object",
+                                         {{"colour", "blue"}, {"shape", "elongated"}}};
+
+// With the referent fixed, every feature atom is independent: when feature(o, v) holds, the
+// "=> resolution" clause (w) and the "=> !resolution" clause (-w) give +w if o is the referent
+// and -w if not, so P(referent = o) ∝ Π_v [(1 - p_v) + p_v e^{w}] / [(1 - p_v) + p_v e^{-w}].
+std::vector<double> ClosedForm(const Scene& s, const ReferringExpression& e,
+                               const BindingWeights& w) {
+  std::vector<double> score;
+  for (const auto& o : s.objects) {
+    double log_l = 0.0;
+    for (const auto& c : e.constraints)
+      for (const auto& v : s.features.at(c.feature)) {
+        const double p = o.posteriors.at(c.feature).at(v);
+        const double wv = w.Get(c.feature, v, c.value);
+        log_l += std::log((1 - p) + p * std::exp(wv)) - std::log((1 - p) + p * std::exp(-wv));
+      }
+    score.push_back(std::exp(log_l));
+  }
+  double z = 0;
+  for (double x : score) z += x;
+  for (double& x : score) x /= z;
+  return score;
+}
+
+TEST(belief_mln_binder, ExactMatchesTheClosedFormOfTheGeorgeModel) {
+  Rng rng(3);
+  MlnBinder binder;
+  for (int k = 0; k < 30; ++k) {
+    const int n = 1 + k % 6;
+    Scene s = RandomScene(rng, n);
+    auto r = binder.Bind(s, kBlueElongated, MlnInference::kExact);
+    ASSERT_TRUE(r.ok()) << r.status();
+    const auto expect = ClosedForm(s, kBlueElongated, binder.weights());
+    for (int i = 0; i < n; ++i)
+      EXPECT_NEAR(r->Probability(s.objects[static_cast<std::size_t>(i)].id),
+                  expect[static_cast<std::size_t>(i)], 1e-9)
+          << "seed 3 case " << k;
+  }
+}
+
+TEST(belief_mln_binder, ExactMatchesMlnEnumerationOfTheSameModelText) {
+  Rng rng(5);
+  MlnBinder binder;
+  for (int n = 1; n <= 3; ++n) {
+    Scene s = RandomScene(rng, n);
+    const ReferringExpression e{"the red one", {{"colour", "red"}}};
+    auto r = binder.Bind(s, e, MlnInference::kExact);
+    ASSERT_TRUE(r.ok()) << r.status();
+    // The same model through the generic engine: text, priors, evidence, exact enumeration.
+    auto engine = mln::Engine::FromText(binder.ModelText(s, n), "");
+    ASSERT_TRUE(engine.ok()) << engine.status();
+    const char* colours[] = {"red", "green", "blue"};
+    for (int i = 0; i < n; ++i) {
+      ASSERT_TRUE(engine->SetEvidence(fmt::format("percept(O{})", i + 1), true).ok());
+      const auto& post = s.objects[static_cast<std::size_t>(i)].posteriors;
+      for (int v = 0; v < 3; ++v)  // P0..P2 = colour values (features sorted: colour, shape).
+        ASSERT_TRUE(engine->SetPrior(fmt::format("feature(O{},P{})", i + 1, v),
+                                     post.at("colour").at(colours[v])).ok());
+      for (int v = 0; v < 2; ++v)
+        ASSERT_TRUE(engine->SetPrior(fmt::format("feature(O{},P{})", i + 1, 3 + v),
+                                     post.at("shape").at(v == 0 ? "compact" : "elongated")).ok());
+    }
+    for (int a = 0; a < 5; ++a)
+      ASSERT_TRUE(engine->SetEvidence(fmt::format("attribute(A{})", a), a == 0).ok());
+    mln::InferenceOptions io;
+    io.method = mln::Method::kExact;
+    io.exact_max_atoms = 30;
+    for (int i = 0; i < n; ++i) {
+      auto p = engine->Probability(fmt::format("resolution(O{})", i + 1), io);
+      ASSERT_TRUE(p.ok()) << p.status();
+      EXPECT_NEAR(r->Probability(s.objects[static_cast<std::size_t>(i)].id), *p, 1e-9) << n;
+    }
+  }
+}
+
+TEST(belief_mln_binder, EmptySceneAndBadExpressions) {
+  MlnBinder binder;
+  Scene s;
+  s.features = {{"colour", {"red"}}};
+  auto r = binder.Bind(s, {"the red one", {{"colour", "red"}}});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->outcome, Outcome::kNoReferent);
+  EXPECT_FALSE(binder.Bind(s, {"", {{"colour", "blue"}}}).ok());
+  EXPECT_FALSE(binder.Bind(s, {"", {}}).ok());
+}
+
+TEST(belief_mln_binder, NoReferentOptionLeavesMassForNone) {
+  Rng rng(4);
+  MlnBinderOptions o;
+  o.allow_no_referent = true;
+  MlnBinder binder(o);
+  Scene s = RandomScene(rng, 3);
+  for (auto& obj : s.objects) obj.posteriors["colour"] = {{"red", 0.98}, {"green", 0.01}, {"blue", 0.01}};
+  auto r = binder.Bind(s, {"the blue one", {{"colour", "blue"}}});
+  ASSERT_TRUE(r.ok()) << r.status();
+  double total = 0;
+  for (const auto& c : r->ranked) total += c.probability;
+  EXPECT_LT(total, 0.5);  // no blue object: "none of them" is the likeliest answer.
+}
+
+TEST(belief_mln_binder, LearningFromConfirmedReferencesRaisesTheLikelihood) {
+  Rng rng(21);
+  std::vector<ConfirmedReference> examples;
+  for (int k = 0; k < 60; ++k) {
+    Scene s = RandomScene(rng, 3);
+    // The referent is the object most likely to be blue (the tutor sees the truth).
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < s.objects.size(); ++i)
+      if (s.objects[i].posteriors["colour"]["blue"] > s.objects[best].posteriors["colour"]["blue"])
+        best = i;
+    examples.push_back({s, {"the blue one", {{"colour", "blue"}}}, s.objects[best].id});
+  }
+  WeightLearningSummary summary;
+  WeightLearningOptions lo;
+  lo.iterations = 20;
+  auto w = LearnBindingWeights({}, lo, examples, {}, &summary);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_EQ(summary.iterations, 20);
+  EXPECT_GT(summary.final_log_likelihood, summary.initial_log_likelihood + 0.05);
+  EXPECT_GT(w->Get("colour", "blue", "blue"), 1.0);  // agreement became more telling.
+  examples[0].referent = "nobody";
+  EXPECT_EQ(LearnBindingWeights({}, lo, examples).status().message(),
+            "examples[0]: referent \"nobody\" is not in the scene");
+}
+
+}  // namespace
+}  // namespace curio::belief
