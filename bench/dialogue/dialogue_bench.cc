@@ -5,6 +5,8 @@
 //        --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
 #include <cstdio>
 
 #include "curio/dialogue/corpus.h"
@@ -64,6 +66,39 @@ void BM_Interpret_Corpus(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations());
 }
 BENCHMARK(BM_Interpret_Corpus)->Unit(benchmark::kMicrosecond);
+
+// CPU time of this thread in microseconds: unlike the wall clock it does not count the time the
+// thread was preempted by the other jobs of a shared machine.
+double ThreadCpuMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+// One pass over the whole corpus per iteration; reports the slowest single utterance (thread CPU
+// time) beside the mean, so the per-utterance bound is checked for every item, not on average.
+void BM_Interpret_CorpusWorstCase(benchmark::State& st) {
+  const Fixture& f = Get();
+  double worst_us = 0.0;
+  std::size_t worst = 0;
+  for (auto _ : st) {
+    std::vector<DialogueState> states = f.prepared;
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const double t0 = ThreadCpuMicros();
+      auto r = Interpret(f.corpus[i].utterance, states[i]);
+      const double us = ThreadCpuMicros() - t0;
+      benchmark::DoNotOptimize(r);
+      if (us > worst_us) {
+        worst_us = us;
+        worst = i;
+      }
+    }
+  }
+  st.counters["worst_cpu_us"] = worst_us;
+  st.counters["worst_item"] = static_cast<double>(worst);
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(f.corpus.size()));
+}
+BENCHMARK(BM_Interpret_CorpusWorstCase)->Unit(benchmark::kMillisecond);
 
 // Baseline: the parser alone (no abduction).
 void BM_Parse_Corpus(benchmark::State& st) {

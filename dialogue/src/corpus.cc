@@ -313,6 +313,49 @@ std::vector<std::pair<std::string, Template>> Templates() {
     it.gold = {IntentionKind::kCorrect, set, h, {{set, v}}, false, Deixis::kThis, {}, "", QuestionKind::kPolar};
     return it;
   });
+  // Answers that carry more than the question asked for ("Yes, it is red." to "Is this red?";
+  // "It is a yellow elongated object." to "What colour is this object?").
+  t.emplace_back("answer_extra", [](Gen& g) {
+    CorpusItem it;
+    it.previous = kThisRef;
+    const std::string c = g.Pick(kColours);
+    if (g.rng.Bernoulli(0.5)) {
+      it.pending = Pending(QuestionKind::kPolar, ConceptSet::kColour, c, kThisRef, "o1");
+      it.utterance = g.rng.Bernoulli(0.5) ? "yes, it is " + c : "yes. this is " + Art(c + " object");
+      const bool it_ = it.utterance.find(", it") != std::string::npos;
+      it.gold_form = std::string("decl:polarity(yes) ; decl:ascribe(") + (it_ ? "it" : "this") +
+                     "; colour=" + c + ")";
+      it.gold = {IntentionKind::kAnswerPolar, ConceptSet::kColour, c, {{ConceptSet::kColour, c}},
+                 true, Deixis::kThis, {}, "", QuestionKind::kPolar};
+    } else {
+      const std::string s = g.Pick(kShapes);
+      it.pending = Pending(QuestionKind::kOpen, ConceptSet::kColour, "", kThisRef, "o1");
+      it.utterance = g.rng.Bernoulli(0.5) ? "it is " + Art(c + " " + s + " object")
+                                          : "it's " + Art(c + " " + s + " one");
+      it.gold_form = "decl:ascribe(it; colour=" + c + ",shape=" + s + ")";
+      it.gold = {IntentionKind::kAnswerOpen, ConceptSet::kColour, "",
+                 {{ConceptSet::kColour, c}, {ConceptSet::kShape, s}}, true, Deixis::kThis, {}, "",
+                 QuestionKind::kOpen};
+    }
+    return it;
+  });
+  // "That's a mug." / "What colour is that one?"
+  t.emplace_back("that_one", [](Gen& g) {
+    CorpusItem it;
+    if (g.rng.Bernoulli(0.5)) {
+      const std::string ty = g.Pick(kTypes);
+      it.utterance = g.rng.Bernoulli(0.5) ? "that's " + Art(ty) : "that one is " + Art(ty);
+      it.gold_form = "decl:ascribe(that; type=" + ty + ")";
+      it.gold = {IntentionKind::kTeach, ConceptSet::kType, "", {{ConceptSet::kType, ty}}, true,
+                 Deixis::kThat, {}, "", {}};
+    } else {
+      const ConceptSet set = g.rng.Bernoulli(0.5) ? ConceptSet::kColour : ConceptSet::kShape;
+      it.utterance = "what " + SetName(set) + " is that one";
+      it.gold_form = "int:wh(" + SetName(set) + "; that)";
+      it.gold = {IntentionKind::kAskOpen, set, "", {}, std::nullopt, Deixis::kThat, {}, "", {}};
+    }
+    return it;
+  });
   // Requests.
   t.emplace_back("request", [](Gen& g) {
     CorpusItem it;

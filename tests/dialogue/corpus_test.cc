@@ -15,7 +15,7 @@
 namespace curio::dialogue {
 namespace {
 
-TEST(Corpus, IsDeterministicForASeed) {
+TEST(dialogueCorpus, IsDeterministicForASeed) {
   auto a = GenerateCorpus({.seed = 5, .size = 200});
   auto b = GenerateCorpus({.seed = 5, .size = 200});
   ASSERT_TRUE(a.has_value() && b.has_value());
@@ -24,7 +24,7 @@ TEST(Corpus, IsDeterministicForASeed) {
             "CorpusOptions::size = 0; must be >= 1");
 }
 
-TEST(Corpus, AtLeast99PercentExactIntentionsAndGoldForms) {
+TEST(dialogueCorpus, AtLeast99PercentExactIntentionsAndGoldForms) {
   auto corpus = GenerateCorpus({.seed = 20261213, .size = 1200});
   ASSERT_TRUE(corpus.has_value()) << corpus.error();
   const DialogueState base = testing::NewState();
@@ -70,6 +70,32 @@ TEST(Corpus, AtLeast99PercentExactIntentionsAndGoldForms) {
   EXPECT_GE(corpus->size(), 1000u);
   EXPECT_GE(intention_ok / n, 0.99) << failures;
   EXPECT_GE(form_ok / n, 0.99) << failures;
+}
+
+// The same at five further seeds (10,000 utterances), so the figure is not one lucky draw.
+TEST(dialogueCorpus, FurtherSeedsStayAbove99Percent) {
+  const DialogueState base = testing::NewState();
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    auto corpus = GenerateCorpus({.seed = seed, .size = 2000});
+    ASSERT_TRUE(corpus.has_value()) << corpus.error();
+    int ok = 0;
+    std::string failures;
+    for (const CorpusItem& item : *corpus) {
+      DialogueState s = base;
+      PrepareState(item, s);
+      auto in = Interpret(item.utterance, s);
+      const std::string diff =
+          in.has_value() ? CompareIntention(*in, item.gold) : in.error().message();
+      if (diff.empty()) {
+        ++ok;
+      } else {
+        failures += fmt::format("  [{}] \"{}\": {}\n", item.template_name, item.utterance, diff);
+      }
+    }
+    std::cout << fmt::format("seed {}: {}/{} exact intentions\n{}", seed, ok, corpus->size(),
+                             failures);
+    EXPECT_GE(ok, 1980) << "seed " << seed << "\n" << failures;
+  }
 }
 
 }  // namespace

@@ -29,7 +29,7 @@ std::string Tutor(DialogueState& s, const std::string& line) {
   return Brief(*r);
 }
 
-TEST(InterpretGolden, Section41ExampleDialogue) {
+TEST(dialogueInterpretGolden, Section41ExampleDialogue) {
   DialogueState s = NewState();
   const ObjectView alone = Obj("o1", {});
   // H: Do you know what this is?  (R: No.)
@@ -93,7 +93,7 @@ TEST(InterpretGolden, Section41ExampleDialogue) {
   EXPECT_TRUE(shape->anaphoric);
 }
 
-TEST(InterpretGolden, Table2TutorActions) {
+TEST(dialogueInterpretGolden, Table2TutorActions) {
   DialogueState s = NewState();
   // tellThis(v)
   EXPECT_EQ(Tutor(s, "This is a red object."),
@@ -116,7 +116,7 @@ TEST(InterpretGolden, Table2TutorActions) {
             "answerOpen f=colour h= a=[colour=yellow] p=1 about=this[] act= ans=open");
 }
 
-TEST(InterpretGolden, Section322AndIssueExamples) {
+TEST(dialogueInterpretGolden, Section322AndIssueExamples) {
   DialogueState s = NewState();
   EXPECT_EQ(Tutor(s, "The red object is a coke can."),
             "teach f=type h= a=[type=coke can] p=1 about=definite[colour=red] act= ans=-");
@@ -142,7 +142,7 @@ TEST(InterpretGolden, Section322AndIssueExamples) {
   EXPECT_EQ(Tutor(s, "Look around."), "request f=- h= a=[] p=- about=none[] act=look around ans=-");
 }
 
-TEST(InterpretAssertions, ReferentPropertiesAndAskedValueAreLeftToCheck) {
+TEST(dialogueInterpretAssertions, ReferentPropertiesAndAskedValueAreLeftToCheck) {
   DialogueState s = NewState();
   auto r = Interpret("What shape is the yellow object?", s);
   ASSERT_TRUE(r.has_value()) << r.error();
@@ -154,7 +154,7 @@ TEST(InterpretAssertions, ReferentPropertiesAndAskedValueAreLeftToCheck) {
       << ::testing::PrintToString(r->assertions);
 }
 
-TEST(InterpretAssertions, AnswerWithoutPendingQuestionLeavesTheQuestionOpen) {
+TEST(dialogueInterpretAssertions, AnswerWithoutPendingQuestionLeavesTheQuestionOpen) {
   DialogueState s = NewState();
   auto r = Interpret("Yes.", s);
   ASSERT_TRUE(r.has_value()) << r.error();
@@ -165,7 +165,7 @@ TEST(InterpretAssertions, AnswerWithoutPendingQuestionLeavesTheQuestionOpen) {
   EXPECT_EQ(r->assertions[0].rfind("pending(", 0), 0u) << r->assertions[0];
 }
 
-TEST(InterpretContext, AnswerToAPolarQuestionWithAnotherValueIsACorrection) {
+TEST(dialogueInterpretContext, AnswerToAPolarQuestionWithAnotherValueIsACorrection) {
   DialogueState s = NewState();
   RobotIntention ask{.act = RobotAct::kAskThisPolar, .feature = ConceptSet::kColour,
                      .value = "red", .target = ObjectView{"o1", {}}};
@@ -176,7 +176,7 @@ TEST(InterpretContext, AnswerToAPolarQuestionWithAnotherValueIsACorrection) {
   EXPECT_EQ(Tutor(s, "No, it is not."), "answerPolar f=colour h=red a=[] p=0 about=this[] act= ans=polar");
 }
 
-TEST(InterpretOpenVocabulary, NewNounBecomesATypeValueAndJoinsTheLexicon) {
+TEST(dialogueInterpretOpenVocabulary, NewNounBecomesATypeValueAndJoinsTheLexicon) {
   DialogueState s = NewState();
   EXPECT_FALSE(s.lexicon().Contains(ConceptSet::kType, "stapler"));
   auto r = Interpret("This is a stapler.", s);
@@ -189,7 +189,7 @@ TEST(InterpretOpenVocabulary, NewNounBecomesATypeValueAndJoinsTheLexicon) {
             "askOpen f=colour h= a=[] p=- about=definite[type=stapler] act= ans=-");
 }
 
-TEST(InterpretOpenVocabulary, NewAdjectiveTakesTheSetOfThePendingQuestion) {
+TEST(dialogueInterpretOpenVocabulary, NewAdjectiveTakesTheSetOfThePendingQuestion) {
   DialogueState s = NewState();
   EXPECT_EQ(Tutor(s, "This is a mauve object."),
             "teach f=colour h= a=[colour=mauve] p=1 about=this[] act= ans=-");
@@ -203,7 +203,7 @@ TEST(InterpretOpenVocabulary, NewAdjectiveTakesTheSetOfThePendingQuestion) {
             "teach f=colour h= a=[colour=teal] p=1 about=this[] act= ans=-");
 }
 
-TEST(InterpretErrors, OutOfLanguageUtterancesAreNotUnderstoodAndLeaveTheStateAlone) {
+TEST(dialogueInterpretErrors, OutOfLanguageUtterancesAreNotUnderstoodAndLeaveTheStateAlone) {
   DialogueState s = NewState();
   const std::size_t before = s.lexicon().size();
   for (const char* line : {"", "banana the is what", "What colour is the zorg?", "Is this a zorg?",
@@ -216,7 +216,7 @@ TEST(InterpretErrors, OutOfLanguageUtterancesAreNotUnderstoodAndLeaveTheStateAlo
   EXPECT_FALSE(s.previous_referent().has_value());
 }
 
-TEST(InterpretAll, TwoActsAboutDifferentReferentsGiveTwoIntentions) {
+TEST(dialogueInterpretAll, TwoActsAboutDifferentReferentsGiveTwoIntentions) {
   DialogueState s = NewState();
   auto r = InterpretAll("This is red. The mug is blue.", s);
   ASSERT_TRUE(r.has_value()) << r.error();

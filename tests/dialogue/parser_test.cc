@@ -19,7 +19,7 @@ std::string Lf(const std::string& text) {
   return r->ToString();
 }
 
-TEST(Tokenize, LowerCasesSplitsPunctuationAndExpandsContractions) {
+TEST(dialogueTokenize, LowerCasesSplitsPunctuationAndExpandsContractions) {
   auto t = Tokenize("What's THAT? It's red, isn't it.");
   ASSERT_TRUE(t.has_value()) << t.error();
   std::vector<std::string> words;
@@ -29,13 +29,13 @@ TEST(Tokenize, LowerCasesSplitsPunctuationAndExpandsContractions) {
   EXPECT_EQ((*t)[2].column, 8u);
 }
 
-TEST(Tokenize, RejectsSymbolsWithTheirColumn) {
+TEST(dialogueTokenize, RejectsSymbolsWithTheirColumn) {
   auto t = Tokenize("This is #red.");
   ASSERT_FALSE(t.has_value());
   EXPECT_EQ(t.error().message(), "not understood: unexpected character '#' at column 9");
 }
 
-TEST(Parse, GoldenLogicalFormsOfTheTutorLines) {
+TEST(dialogueParse, GoldenLogicalFormsOfTheTutorLines) {
   // §4.1 and Table 2.
   EXPECT_EQ(Lf("Do you know what this is?"), "int:wh(know any; this)");
   EXPECT_EQ(Lf("This is a red object."), "decl:ascribe(this; colour=red)");
@@ -76,12 +76,12 @@ TEST(Parse, GoldenLogicalFormsOfTheTutorLines) {
                                          "unexpected word \"mean\" at column 8");
 }
 
-TEST(Parse, RobotQuestionsAreInTheLanguageToo) {
+TEST(dialogueParse, RobotQuestionsAreInTheLanguageToo) {
   EXPECT_EQ(Lf("What colour is this object?"), "int:wh(colour; this)");
   EXPECT_EQ(Lf("Is the Pepsi can blue?"), "int:polar(definite[type=pepsi can]; colour=blue)");
 }
 
-TEST(Parse, OpenVocabularyInTheAssertedPartOnly) {
+TEST(dialogueParse, OpenVocabularyInTheAssertedPartOnly) {
   EXPECT_EQ(Lf("This is a stapler."), "decl:ascribe(this; type=stapler) new{type=stapler}");
   EXPECT_EQ(Lf("This is a flower pot."), "decl:ascribe(this; type=flower pot) new{type=flower pot}");
   EXPECT_EQ(Lf("This is a red flower pot."),
@@ -101,7 +101,7 @@ TEST(Parse, OpenVocabularyInTheAssertedPartOnly) {
             "a the\"; unexpected word \"the\" at column 11");
 }
 
-TEST(Parse, BrokenUtterancesGiveExactReasons) {
+TEST(dialogueParse, BrokenUtterancesGiveExactReasons) {
   EXPECT_EQ(Lf(""), "error: not understood: empty utterance");
   EXPECT_EQ(Lf("..."), "error: not understood: empty utterance");
   EXPECT_EQ(Lf("What colour is"),
@@ -121,7 +121,7 @@ TEST(Parse, BrokenUtterancesGiveExactReasons) {
             "(ParseOptions::max_chars)");
 }
 
-TEST(Lexicon, MatchesMultiWordValuesLongestFirstAndGrows) {
+TEST(dialogueLexicon, MatchesMultiWordValuesLongestFirstAndGrows) {
   Lexicon lex = Lexicon::Default();
   std::vector<std::string> t{"tea", "box"};
   auto m = lex.MatchesAt(t, 0);
@@ -138,7 +138,7 @@ TEST(Lexicon, MatchesMultiWordValuesLongestFirstAndGrows) {
   EXPECT_EQ(round->MatchesAt(std::vector<std::string>{"gray"}, 0).at(0).value, "grey");
 }
 
-TEST(Lexicon, FromJsonRejectsBadEntriesNamingTheField) {
+TEST(dialogueLexicon, FromJsonRejectsBadEntriesNamingTheField) {
   auto bad = [](const char* text) {
     auto r = Lexicon::FromJson(json::Json::parse(text), "lex.json");
     return r.has_value() ? std::string("ok") : r.error().ToString();
@@ -159,7 +159,7 @@ TEST(Lexicon, FromJsonRejectsBadEntriesNamingTheField) {
 
 // Fuzz: random strings of words of the language, unknown words and punctuation. Each either
 // parses or is refused with a "not understood: " reason; Interpret never throws.
-TEST(ParseFuzz, RandomTokenStringsNeverCrashAndAlwaysGiveAReason) {
+TEST(dialogueParseFuzz, RandomTokenStringsNeverCrashAndAlwaysGiveAReason) {
   const std::vector<std::string> vocab{
       "this", "that", "it",  "is",     "a",     "an",    "the",   "what",     "colour", "shape",
       "red",  "blue", "mug", "object", "one",   "yes",   "no",    "not",      "do",     "you",
@@ -193,7 +193,7 @@ TEST(ParseFuzz, RandomTokenStringsNeverCrashAndAlwaysGiveAReason) {
   RecordProperty("refused", refused);
 }
 
-TEST(ParseFuzz, RandomBytesNeverCrash) {
+TEST(dialogueParseFuzz, RandomBytesNeverCrash) {
   Rng rng(7);
   const Lexicon lex = Lexicon::Default();
   for (int i = 0; i < 2000; ++i) {

@@ -25,7 +25,7 @@ std::string Say(const RobotIntention& in) {
 
 const ObjectView kAlone{"o1", {}};
 
-TEST(RealiseGolden, EveryRobotLineOfSection41) {
+TEST(dialogueRealiseGolden, EveryRobotLineOfSection41) {
   // R: No.  (to "Do you know what this is?" when nothing is known)
   EXPECT_EQ(Say({.act = RobotAct::kAnswerValue,
                  .values = {{ConceptSet::kType, "mug", 0.1}},
@@ -80,7 +80,7 @@ TEST(RealiseGolden, EveryRobotLineOfSection41) {
             "It is elongated.");
 }
 
-TEST(RealiseGolden, Table3Examples) {
+TEST(dialogueRealiseGolden, Table3Examples) {
   EXPECT_EQ(Say({.act = RobotAct::kAskThisPolar,
                  .feature = ConceptSet::kType,
                  .value = "mug",
@@ -99,7 +99,7 @@ TEST(RealiseGolden, Table3Examples) {
   EXPECT_EQ(Say({.act = RobotAct::kAskIfPoint, .target = kAlone}), "[points] Do you mean this one?");
 }
 
-TEST(RealiseCertainty, LevelsFollowTheGeorgeThresholds) {
+TEST(dialogueRealiseCertainty, LevelsFollowTheGeorgeThresholds) {
   auto answer = [](ConceptSet set, const char* v, double p) {
     return Say({.act = RobotAct::kAnswerValue, .values = {{set, v, p}}});
   };
@@ -120,7 +120,7 @@ TEST(RealiseCertainty, LevelsFollowTheGeorgeThresholds) {
             "I don't know.");
 }
 
-TEST(RealiseReference, NeverDescribesByThePropertyAskedAbout) {
+TEST(dialogueRealiseReference, NeverDescribesByThePropertyAskedAbout) {
   // Colour is the only distinguishing property, but it is what is asked: point instead (the
   // George failure of §4.2.4 was disambiguating with the very property asked about).
   RobotIntention in{.act = RobotAct::kAskThisOpen,
@@ -132,7 +132,7 @@ TEST(RealiseReference, NeverDescribesByThePropertyAskedAbout) {
   EXPECT_EQ(Say(in), "What shape is the red object?");
 }
 
-TEST(RealiseReference, ADistractorWithoutABelievedValueBlocksTheDescription) {
+TEST(dialogueRealiseReference, ADistractorWithoutABelievedValueBlocksTheDescription) {
   RobotIntention in{.act = RobotAct::kAskThisPolar,
                     .feature = ConceptSet::kShape,
                     .value = "elongated",
@@ -143,7 +143,7 @@ TEST(RealiseReference, ADistractorWithoutABelievedValueBlocksTheDescription) {
   EXPECT_EQ(Say(in), "Is the red object elongated?");
 }
 
-TEST(RealiseRoundTrip, RobotQuestionsParseBackToTheirContent) {
+TEST(dialogueRealiseRoundTrip, RobotQuestionsParseBackToTheirContent) {
   DialogueState s = NewState();
   for (ConceptSet set : {ConceptSet::kColour, ConceptSet::kShape, ConceptSet::kType}) {
     auto r = Realise({.act = RobotAct::kAskThisOpen, .feature = set, .target = kAlone}, s);
@@ -165,7 +165,7 @@ TEST(RealiseRoundTrip, RobotQuestionsParseBackToTheirContent) {
   }
 }
 
-TEST(RealiseState, QuestionsBecomeThePendingQuestion) {
+TEST(dialogueRealiseState, QuestionsBecomeThePendingQuestion) {
   DialogueState s = NewState();
   ASSERT_TRUE(Realise({.act = RobotAct::kAskThisPolar,
                        .feature = ConceptSet::kColour,
@@ -179,7 +179,7 @@ TEST(RealiseState, QuestionsBecomeThePendingQuestion) {
   EXPECT_EQ(s.pending_question()->about_id, "o1");
 }
 
-TEST(RealiseErrors, MissingFieldsAreNamed) {
+TEST(dialogueRealiseErrors, MissingFieldsAreNamed) {
   EXPECT_EQ(Say({.act = RobotAct::kAskThisPolar, .feature = ConceptSet::kColour, .target = kAlone}),
             "error: RobotIntention::value is required for askThisPolar");
   EXPECT_EQ(Say({.act = RobotAct::kAskThisOpen, .feature = ConceptSet::kColour}),
