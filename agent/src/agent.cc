@@ -1,0 +1,576 @@
+// SPDX-License-Identifier: MIT
+#include "curio/agent/agent.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "curio/core/log.h"
+#include "curio/core/text.h"
+
+namespace curio::agent {
+
+Status AgentOptions::Validate() const {
+  CURIO_RETURN_IF_ERROR(thresholds.Validate());
+  CURIO_RETURN_IF_ERROR(motivation.Validate());
+  CURIO_RETURN_IF_ERROR(planner.Validate());
+  if (!(answer_timeout > 0.0))
+    return InvalidArgument(
+        fmt::format("AgentOptions::answer_timeout = {:g}; must be > 0", answer_timeout));
+  if (action_retries < 0)
+    return InvalidArgument(
+        fmt::format("AgentOptions::action_retries = {}; must be >= 0", action_retries));
+  if (!(request_cooldown >= 0.0))
+    return InvalidArgument(
+        fmt::format("AgentOptions::request_cooldown = {:g}; must be >= 0", request_cooldown));
+  return Status::Ok();
+}
+
+std::string AgentStats::Summary() const {
+  std::string s = fmt::format(
+      "{} cycles, {} robot actions ({} failed), {} plans ({} replans), {} tutor utterances "
+      "({} not understood), {} frames ({} missing), {} skipped records, {} samples learned, "
+      "{} unlearned",
+      cycles,
+      actions,
+      failed_actions,
+      plans,
+      replans,
+      utterances,
+      not_understood,
+      frames,
+      frames_missing,
+      bad_records,
+      learned,
+      unlearned);
+  for (const auto& [m, n] : by_mechanism) s += fmt::format("\n  {:<16} {}", m, n);
+  return s;
+}
+
+json::OrderedJson AgentStats::ToJson() const {
+  json::OrderedJson j = {{"cycles", cycles},
+                         {"actions", actions},
+                         {"failed_actions", failed_actions},
+                         {"plans", plans},
+                         {"replans", replans},
+                         {"utterances", utterances},
+                         {"not_understood", not_understood},
+                         {"frames", frames},
+                         {"frames_missing", frames_missing},
+                         {"bad_records", bad_records},
+                         {"learned", learned},
+                         {"unlearned", unlearned}};
+  j["by_mechanism"] = json::OrderedJson::object();
+  for (const auto& [m, n] : by_mechanism) j["by_mechanism"][m] = n;
+  return j;
+}
+
+Result<Agent> Agent::Create(AgentOptions options,
+                            std::unique_ptr<ConceptModels> models,
+                            std::unique_ptr<Interpreter> interpreter) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  if (models == nullptr) return InvalidArgument("Agent::Create: no concept models");
+  if (interpreter == nullptr) return InvalidArgument("Agent::Create: no interpreter");
+  CURIO_ASSIGN_OR_RETURN(Domain domain, GeorgeDomain());
+  return Agent(std::move(options), std::move(domain), std::move(models), std::move(interpreter));
+}
+
+Agent::Agent(AgentOptions options,
+             Domain domain,
+             std::unique_ptr<ConceptModels> models,
+             std::unique_ptr<Interpreter> interpreter)
+    : options_(std::move(options)),
+      domain_(std::move(domain)),
+      models_(std::move(models)),
+      interpreter_(std::move(interpreter)),
+      motives_(options_.motivation) {}
+
+// ---------------------------------------------------------------------------------------------
+// Perception: percepts update the objects; a new object restarts the exploration of all views.
+void Agent::Recognise(ObjectState& o) {
+  for (const auto& [c, x] : o.features) {
+    auto r = models_->Recognise(c, x);
+    if (r.ok()) o.recognition[c] = *r;
+  }
+}
+
+void Agent::Perceive(const Observation& obs) {
+  beliefs_.now = obs.time;
+  beliefs_.view = obs.view;
+  if (obs.frame) ++stats_.frames;
+  if (obs.frame_missing) ++stats_.frames_missing;
+  if (!obs.percepts_given) return;
+  for (auto& o : beliefs_.objects) o.visible = false;
+  bool new_object = false;
+  for (const Percept& p : obs.percepts) {
+    ObjectState* o = beliefs_.FindObject(p.id);
+    if (o == nullptr) {
+      beliefs_.objects.push_back(ObjectState{});
+      o = &beliefs_.objects.back();
+      o->id = p.id;
+      new_object = true;
+    }
+    o->visible = true;
+    o->position = p.position;
+    o->direction = p.direction;
+    o->size = p.size;
+    o->last_seen = obs.time;
+    // Features from the fovea are kept; peripheral ones only until a foveated view exists.
+    if (o->analysed && (p.foveated || o->features.empty())) {
+      o->features = p.features;
+      Recognise(*o);
+    }
+  }
+  std::sort(beliefs_.objects.begin(),
+            beliefs_.objects.end(),
+            [](const ObjectState& a, const ObjectState& b) { return a.id < b.id; });
+  if (new_object || !started_) {
+    beliefs_.unviewed.clear();
+    for (const auto& v : options_.views)
+      if (std::hypot(v.pan - obs.view.pan, v.tilt - obs.view.tilt) > 0.2)
+        beliefs_.unviewed.push_back(v);
+  }
+  if (new_object) beliefs_.last_activity = obs.time;
+  started_ = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tutor's intentions become beliefs: told / rejected values, questions with candidates.
+std::string Agent::FocusObject() const {
+  if (!beliefs_.arm_resting && !beliefs_.pointed_at.empty()) return beliefs_.pointed_at;
+  if (pending_question_ && !pending_question_->object.empty()) return pending_question_->object;
+  const auto visible = beliefs_.Visible();
+  // The object nearest the centre of the view.
+  const ObjectState* best = nullptr;
+  double best_d = 1e9;
+  for (const ObjectState* o : visible) {
+    const double d =
+        std::hypot(o->direction.pan - beliefs_.view.pan, o->direction.tilt - beliefs_.view.tilt);
+    if (d < best_d) {
+      best_d = d;
+      best = o;
+    }
+  }
+  return best == nullptr ? "" : best->id;
+}
+
+std::vector<std::pair<std::string, double>> Agent::Resolve(
+    const std::vector<std::pair<std::string, std::string>>& referring) const {
+  // P(referent = o) proportional to the product over constraints of P(o has value); a told value
+  // counts as certain (1) or impossible (0). Objects in view first; all known objects otherwise.
+  std::vector<std::pair<std::string, double>> out;
+  double total = 0.0;
+  for (bool visible_only : {true, false}) {
+    for (const auto& o : beliefs_.objects) {
+      if (visible_only && !o.visible) continue;
+      double p = 1.0;
+      for (const auto& [c, v] : referring) {
+        auto told = o.told.find(c);
+        if (told != o.told.end()) {
+          p *= told->second == v ? 1.0 : 0.0;
+          continue;
+        }
+        auto rec = o.recognition.find(c);
+        p *= rec == o.recognition.end() ? 0.0 : rec->second.P(v);
+      }
+      if (p > 0.05) {
+        out.push_back({o.id, p});
+        total += p;
+      }
+    }
+    if (!out.empty()) break;
+  }
+  for (auto& [id, p] : out) p /= total;
+  std::stable_sort(
+      out.begin(), out.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  return out;
+}
+
+void Agent::ApplyAct(const TutorAct& act, const TutorUtterance& u) {
+  using K = TutorAct::Kind;
+  auto teach = [&](const std::string& object,
+                   const std::string& c,
+                   const std::string& v,
+                   bool solicited,
+                   const std::string& rejected) {
+    ObjectState* o = beliefs_.FindObject(object);
+    if (o == nullptr || c.empty() || v.empty()) return;
+    o->told[c] = v;
+    if (!rejected.empty()) o->rejected[c].insert(rejected);
+    beliefs_.common_ground.insert(c + "=" + v);
+    if (!solicited) {
+      o->learned.erase(c);  // learn again with the tutor's label
+      beliefs_.teachings.push_back({object, c, v, false, rejected, u.time});
+    }
+  };
+  const std::optional<RobotAction> pending = pending_question_;
+  auto answered = [&]() {
+    pending_question_.reset();
+    beliefs_.awaiting.clear();
+  };
+  switch (act.kind) {
+    case K::kTeach: {
+      std::string object = FocusObject();
+      if (!act.deictic) {
+        auto cands = Resolve(act.referring);
+        if (!cands.empty()) object = cands.front().first;
+      }
+      for (const auto& [c, v] : act.referring) beliefs_.common_ground.insert(c + "=" + v);
+      teach(object, act.concept_name, act.value, false, "");
+      if (pending && pending->object == object) answered();
+      break;
+    }
+    case K::kAnswerOpen:
+    case K::kCorrect: {
+      if (!pending) break;
+      const std::string c = act.concept_name.empty() ? pending->concept_name : act.concept_name;
+      std::string rejected;
+      if (act.kind == K::kCorrect && pending->kind == ActionKind::kAskThisPolar)
+        rejected = pending->value;
+      teach(pending->object, c, act.value, true, rejected);
+      answered();
+      break;
+    }
+    case K::kAnswerPolar: {
+      if (!pending) break;
+      if (pending->kind == ActionKind::kAskThisPolar) {
+        if (act.polarity) {
+          teach(pending->object, pending->concept_name, pending->value, true, "");
+        } else if (ObjectState* o = beliefs_.FindObject(pending->object)) {
+          o->rejected[pending->concept_name].insert(pending->value);
+        }
+      } else if (pending->kind == ActionKind::kAskIfValue ||
+                 pending->kind == ActionKind::kAskIfPoint) {
+        for (auto& q : beliefs_.questions) {
+          if (q.id != pending_tutor_question_) continue;
+          if (act.polarity) {
+            q.resolved = pending->object;
+            if (pending->kind == ActionKind::kAskIfValue)
+              beliefs_.common_ground.insert(pending->concept_name + "=" + pending->value);
+          } else {
+            q.excluded.insert(pending->object);
+          }
+        }
+      }
+      answered();
+      break;
+    }
+    case K::kAskOpen:
+    case K::kAskPolar: {
+      TutorQuestion q;
+      q.id = fmt::format("q{}", next_question_++);
+      q.time = u.time;
+      q.line = u.line;
+      q.concept_name = act.concept_name;
+      q.hypothesis = act.kind == K::kAskPolar ? act.value : "";
+      for (const auto& [c, v] : act.referring) beliefs_.common_ground.insert(c + "=" + v);
+      if (act.deictic || act.referring.empty()) {
+        const std::string f = FocusObject();
+        if (!f.empty()) q.candidates = {{f, 1.0}};
+      } else {
+        q.candidates = Resolve(act.referring);
+      }
+      if (q.candidates.empty()) {
+        // Nothing matches what the robot believes: the referent is one of the objects in view.
+        const auto visible = beliefs_.Visible();
+        for (const ObjectState* o : visible)
+          q.candidates.push_back({o->id, 1.0 / static_cast<double>(visible.size())});
+      }
+      if (q.candidates.empty()) break;  // nothing it could be about: cannot answer
+      beliefs_.questions.push_back(std::move(q));
+      if (pending) answered();  // the tutor moved on instead of answering
+      break;
+    }
+    case K::kOther: break;
+  }
+}
+
+void Agent::Hear(const TutorUtterance& u, const TraceSink& trace, const WarningSink& warn) {
+  ++stats_.utterances;
+  beliefs_.last_activity = u.time;
+  TraceRecord r;
+  r.kind = "tutor";
+  r.time = beliefs_.now;
+  r.line = u.line;
+  r.text = u.text;
+  if (trace) trace(r);
+  auto acts = interpreter_->Interpret(u.text, pending_question_);
+  if (!acts.ok()) {
+    ++stats_.not_understood;
+    if (warn) warn(acts.error().WithContext(fmt::format("tutor line {} \"{}\"", u.line, u.text)));
+    return;
+  }
+  for (const TutorAct& a : *acts) ApplyAct(a, u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Planning and execution.
+Result<Plan> Agent::PlanFor(const Motive& m) {
+  CURIO_ASSIGN_OR_RETURN(Problem p, BuildProblem(m, beliefs_, options_.thresholds));
+  CURIO_ASSIGN_OR_RETURN(GroundTask task, Ground(domain_, p));
+  ++stats_.plans;
+  return FindPlan(task, options_.planner);
+}
+
+void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
+  ObjectState* o = a.object.empty() ? nullptr : beliefs_.FindObject(a.object);
+  switch (a.kind) {
+    case ActionKind::kAttend:
+      if (o != nullptr) {
+        o->analysed = true;
+        beliefs_.view = o->direction;
+      }
+      break;
+    case ActionKind::kLookAround: {
+      beliefs_.view = a.view;
+      auto& u = beliefs_.unviewed;
+      u.erase(std::remove_if(u.begin(),
+                             u.end(),
+                             [&](const ViewDirection& v) {
+                               return std::hypot(v.pan - a.view.pan, v.tilt - a.view.tilt) < 0.2;
+                             }),
+              u.end());
+      break;
+    }
+    case ActionKind::kPoint:
+      beliefs_.arm_resting = false;
+      beliefs_.pointed_at = a.object;
+      break;
+    case ActionKind::kRetractArm:
+      beliefs_.arm_resting = true;
+      beliefs_.pointed_at.clear();
+      break;
+    case ActionKind::kAskThisOpen:
+    case ActionKind::kAskThisPolar:
+    case ActionKind::kAskIfValue:
+    case ActionKind::kAskIfPoint:
+      pending_question_ = a;
+      pending_motive_ = m.id;
+      pending_tutor_question_ = m.question;
+      beliefs_.awaiting = std::string(ActionName(a.kind));
+      beliefs_.awaiting_since = beliefs_.now;
+      break;
+    case ActionKind::kUpdate:
+      if (o != nullptr) {
+        auto f = o->features.find(a.concept_name);
+        if (f != o->features.end() && models_->Learn(a.concept_name, f->second, a.value).ok())
+          ++stats_.learned;
+        o->learned.insert(a.concept_name);
+        auto& t = beliefs_.teachings;
+        t.erase(std::remove_if(t.begin(),
+                               t.end(),
+                               [&](const TeachingEvent& e) {
+                                 return e.object == o->id && e.concept_name == a.concept_name;
+                               }),
+                t.end());
+        beliefs_.models = models_->Introspect();
+        for (auto& other : beliefs_.objects)
+          if (other.analysed) Recognise(other);
+      }
+      break;
+    case ActionKind::kUnlearn:
+      if (o != nullptr) {
+        auto f = o->features.find(a.concept_name);
+        if (f != o->features.end() && models_->Unlearn(a.concept_name, f->second, a.value).ok())
+          ++stats_.unlearned;
+        o->unlearned.insert(a.concept_name + "=" + a.value);
+      }
+      break;
+    case ActionKind::kAnswerValue: {
+      auto& qs = beliefs_.questions;
+      qs.erase(
+          std::remove_if(
+              qs.begin(), qs.end(), [&](const TutorQuestion& q) { return q.id == m.question; }),
+          qs.end());
+      break;
+    }
+    case ActionKind::kAskForObject: last_request_ = beliefs_.now; break;
+    case ActionKind::kAcknowledge:
+    case ActionKind::kSay: break;
+  }
+}
+
+Status Agent::Act(World& world, const TraceSink& trace) {
+  // Waiting for the tutor's answer: act again only when it came or the patience ran out.
+  if (pending_question_) {
+    if (beliefs_.now - beliefs_.awaiting_since < options_.answer_timeout) return Status::Ok();
+    pending_question_.reset();
+    beliefs_.awaiting.clear();
+    motives_.Fail(pending_motive_, beliefs_.now);
+    plan_.clear();
+    plan_motive_ = 0;
+  }
+  auto cost = [this](const Motive& m) -> Result<double> {
+    if (m.kind == MotiveKind::kNonSituatedLearning &&
+        beliefs_.now - last_request_ < options_.request_cooldown)
+      return FailedPrecondition("asked for an object a moment ago");
+    CURIO_ASSIGN_OR_RETURN(Plan p, PlanFor(m));
+    return p.cost;
+  };
+  Motive* m = motives_.Select(cost, beliefs_.now);
+  if (m == nullptr) return Status::Ok();
+  // Continual planning: plan afresh from the current beliefs whenever the motive changed, the
+  // remaining plan no longer applies, or the previous step changed what is believed.
+  CURIO_ASSIGN_OR_RETURN(Problem p, BuildProblem(*m, beliefs_, options_.thresholds));
+  CURIO_ASSIGN_OR_RETURN(GroundTask task, Ground(domain_, p));
+  bool valid = plan_motive_ == m->id && !plan_.empty();
+  if (valid) {
+    auto final_state = Simulate(task, plan_);
+    valid = final_state.ok();
+    if (valid) {
+      for (auto f : task.goal_pos)
+        valid = valid && std::binary_search(final_state->begin(), final_state->end(), f);
+    }
+    if (!valid) ++stats_.replans;
+  }
+  if (!valid) {
+    auto plan = FindPlan(task, options_.planner);
+    ++stats_.plans;
+    if (!plan.ok()) {
+      motives_.Fail(m->id, beliefs_.now);
+      plan_.clear();
+      plan_motive_ = 0;
+      return Status::Ok();
+    }
+    plan_ = plan->steps;
+    plan_motive_ = m->id;
+    action_failures_ = 0;
+    if (!mechanism_of_.contains(m->id)) mechanism_of_[m->id] = PlanMechanism(*m, plan_);
+    if (plan_.empty()) {
+      motives_.Complete(m->id, beliefs_.now);
+      plan_motive_ = 0;
+      return Status::Ok();
+    }
+  }
+  // Steps without a robot action (accepting the sole referent) take effect immediately.
+  while (!plan_.empty()) {
+    CURIO_ASSIGN_OR_RETURN(agent::Step step, StepFor(plan_.front(), beliefs_, options_.thresholds));
+    if (step.has_action) break;
+    const GroundAction& internal = plan_.front();
+    if (internal.name == "accept-sole-candidate" && internal.args.size() == 2)
+      for (auto& q : beliefs_.questions)
+        if (q.id == m->question)
+          for (const auto& cand : q.candidates)
+            if (text::ToLower(cand.first) == internal.args[1]) q.resolved = cand.first;
+    plan_.erase(plan_.begin());
+  }
+  if (plan_.empty()) {
+    motives_.Complete(m->id, beliefs_.now);
+    plan_motive_ = 0;
+    return Status::Ok();
+  }
+  CURIO_ASSIGN_OR_RETURN(agent::Step step, StepFor(plan_.front(), beliefs_, options_.thresholds));
+  CURIO_ASSIGN_OR_RETURN(ActionResult result, world.Execute(step.action));
+  const Mechanism mech = mechanism_of_[m->id];
+  ++stats_.actions;
+  ++stats_.by_mechanism[std::string(MechanismName(mech))];
+  TraceRecord r;
+  r.time = beliefs_.now;
+  r.mechanism = std::string(MechanismName(mech));
+  r.action = std::string(ActionName(step.action.kind));
+  r.object = step.action.object;
+  r.concept_name = step.action.concept_name;
+  r.value = step.action.value;
+  r.certainty = step.action.certainty;
+  r.outcome = std::string(OutcomeName(result.outcome));
+  r.motive = m->key;
+  r.utterance = step.action.utterance;
+  if (trace) trace(r);
+  beliefs_.now = world.Now();
+  beliefs_.last_activity = beliefs_.now;
+  if (result.outcome != ActionOutcome::kSucceeded) {
+    ++stats_.failed_actions;
+    if (++action_failures_ > options_.action_retries) {
+      motives_.Fail(m->id, beliefs_.now);
+      plan_.clear();
+      plan_motive_ = 0;
+    }
+    return Status::Ok();
+  }
+  action_failures_ = 0;
+  ApplyEffects(step.action, *m);
+  plan_.erase(plan_.begin());
+  if (plan_.empty() && !pending_question_) {
+    motives_.Complete(m->id, beliefs_.now);
+    plan_motive_ = 0;
+  }
+  return Status::Ok();
+}
+
+Status Agent::Step(World& world, const TraceSink& trace, const WarningSink& warn) {
+  if (world.Finished()) return FailedPrecondition("finished");
+  ++stats_.cycles;
+  Result<Observation> obs = world.Observe();
+  if (!obs.ok()) {
+    if (obs.error().code() == StatusCode::kFailedPrecondition && world.Finished())
+      return FailedPrecondition("finished");
+    if (obs.error().code() != StatusCode::kInvalidData) return obs.error();
+    ++stats_.bad_records;  // a malformed record: skipped, the next call continues after it
+    if (warn) warn(obs.error());
+    return Status::Ok();
+  }
+  Perceive(*obs);
+  for (const TutorUtterance& u : obs->utterances) Hear(u, trace, warn);
+  if (beliefs_.models.empty()) beliefs_.models = models_->Introspect();
+  motives_.Update(GenerateMotives(beliefs_, options_.motivation), beliefs_.now);
+  return Act(world, trace);
+}
+
+Status Agent::Run(World& world,
+                  const TraceSink& trace,
+                  const WarningSink& warn,
+                  std::int64_t max_cycles,
+                  const ProgressFn& progress) {
+  for (std::int64_t i = 0; i < max_cycles; ++i) {
+    Status s = Step(world, trace, warn);
+    if (s.code() == StatusCode::kFailedPrecondition && world.Finished()) return Status::Ok();
+    CURIO_RETURN_IF_ERROR(s);
+    if (progress && (i % 16) == 0 && !progress(static_cast<long>(beliefs_.now), 0, "world seconds"))
+      return Cancelled("interrupted");
+  }
+  return Status::Ok();
+}
+
+json::OrderedJson Agent::Snapshot() const {
+  json::OrderedJson j = json::OrderedJson::object();
+  j["schema"] = "curio.agent.beliefs";
+  j["schema_version"] = 1;
+  j["time"] = std::round(beliefs_.now * 1000.0) / 1000.0;
+  j["view"] = {beliefs_.view.pan, beliefs_.view.tilt};
+  j["arm_resting"] = beliefs_.arm_resting;
+  j["objects"] = json::OrderedJson::array();
+  for (const auto& o : beliefs_.objects) {
+    json::OrderedJson e = {{"id", o.id},
+                           {"visible", o.visible},
+                           {"analysed", o.analysed},
+                           {"position", {o.position.x, o.position.y, o.position.z}}};
+    e["recognition"] = json::OrderedJson::object();
+    for (const auto& [c, r] : o.recognition) {
+      json::OrderedJson rc = json::OrderedJson::object();
+      for (const auto& [v, p] : r.ranked) rc[v] = p;
+      e["recognition"][c] = {{"values", rc}, {"unknown", r.unknown}, {"gain", r.gain}};
+    }
+    e["told"] = o.told;
+    e["learned"] = o.learned;
+    j["objects"].push_back(e);
+  }
+  j["questions"] = json::OrderedJson::array();
+  for (const auto& q : beliefs_.questions)
+    j["questions"].push_back({{"id", q.id}, {"concept", q.concept_name}, {"resolved", q.resolved}});
+  j["common_ground"] = beliefs_.common_ground;
+  j["motives"] = json::OrderedJson::array();
+  for (const auto& m : motives_.motives())
+    j["motives"].push_back({{"id", m.id},
+                            {"key", m.key},
+                            {"kind", std::string(MotiveKindName(m.kind))},
+                            {"drive", std::string(DriveName(m.drive()))},
+                            {"status", std::string(MotiveStatusName(m.status))},
+                            {"gain", m.gain},
+                            {"cost", m.cost},
+                            {"tries", m.tries}});
+  return j;
+}
+
+}  // namespace curio::agent
