@@ -420,7 +420,8 @@ class Grounder {
   // ---- per-formula grounding -------------------------------------------------------------
   Status GroundFormula(std::size_t fi) {
     const Formula& f = mln_.formulas()[fi];
-    if (!f.hard && f.weight_given && f.weight == 0.0 && f.weight_variable < 0) return Status::Ok();
+    if (!f.hard && f.weight_given && f.weight == 0.0 && f.weight_variable < 0 && !opt_.keep_zero_weight_formulas)
+      return Status::Ok();
     // Template (+x) variables: one parameter per combination of their constants.
     std::vector<int> plus_vars;
     for (const FormulaNode& n : f.nodes)

@@ -183,6 +183,8 @@ class Sampler {
       }
     }
     nstart_[static_cast<std::size_t>(p.n)] = static_cast<int>(nbr_.size());
+    const double moves = static_cast<double>(o.walk_steps) + o.walk_sweeps * p.n;
+    eager_ = moves * 2.0 >= static_cast<double>(p.num_clauses()) / std::max(1.0, static_cast<double>(p.lits.size()) / std::max(1, p.n));
   }
 
   Status Start(const std::vector<std::int8_t>* warm) {
@@ -199,6 +201,19 @@ class Sampler {
   // One MC-SAT step.
   void McSatStep() {
     ++step_;
+    // Selection of M from the state at the start of the step: one sequential pass (cheaper than
+    // lazy selection when the walk touches most clauses, as a sweep does).
+    if (eager_) {
+      for (int c = 0; c < p_.num_clauses(); ++c) {
+        const std::size_t cu = static_cast<std::size_t>(c);
+        stamp_[cu] = step_;
+        if (p_.hard[cu]) { inm_[cu] = 1; continue; }
+        const double w = p_.weight[cu];
+        const bool sat = s_.ntrue[cu] > 0;
+        inm_[cu] = 0;
+        if ((w > 0) == sat && w != 0.0 && rng_.Uniform() < keep_prob_[cu]) inm_[cu] = sat ? 1 : 2;
+      }
+    }
     const long moves = static_cast<long>(o_.walk_steps) + static_cast<long>(o_.walk_sweeps * p_.n);
     for (long m = 0; m < moves; ++m) {
       const int a = static_cast<int>(rng_.UniformInt(static_cast<std::uint64_t>(p_.n)));
@@ -336,6 +351,7 @@ class Sampler {
  private:
   // Records the start-of-step selection of every clause of atom a (before any change).
   void TouchAtom(int a) {
+    if (eager_) return;
     for (int sign = 0; sign < 2; ++sign) {
       const int l = 2 * a + sign;
       for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k)
@@ -422,6 +438,7 @@ class Sampler {
   std::vector<std::int8_t> inm_;
   std::vector<double> keep_prob_, logw_, probs_;
   std::vector<int> nstart_, nbr_;
+  bool eager_ = false;
 };
 
 Result<ChainOut> RunChain(const Problem& p, const InferenceOptions& o, Method method, Rng rng,

@@ -202,11 +202,10 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
   for (std::size_t p = 0; p < mln.predicates().size(); ++p) {
     if (disc && !is_query[p]) continue;
     g.dynamic_predicates.push_back(static_cast<int>(p));
-    g.closed_world.push_back(static_cast<int>(p));
   }
+  // The training world is complete: atoms not listed are false (unknown values read as 0).
   g.query_predicates = query_predicates;
-  // Closed-world marks of query predicates are fine for training: the world is complete.
-  if (disc) g.closed_world.clear();
+  g.keep_zero_weight_formulas = true;
   CURIO_ASSIGN_OR_RETURN(GroundNetwork net, Ground(mln, db, g));
   Objective obj;
   obj.net = &net;
@@ -255,6 +254,7 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
   r.objective = summary.final_cost;
   r.iterations = static_cast<int>(summary.iterations.size());
   r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.message = summary.message;
   r.seconds = timer.ElapsedSeconds();
   return r;
 }

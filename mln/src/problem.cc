@@ -114,7 +114,6 @@ Result<std::vector<Problem>> Decompose(const GroundNetwork& net, std::vector<std
   UnionFind uf(na);
   std::vector<int> live;
   for (int c = 0; c < nc; ++c) {
-    if (!net.hard[static_cast<std::size_t>(c)] && net.weight[static_cast<std::size_t>(c)] == 0.0) continue;
     bool sat = false;
     int first = -1, n_free = 0;
     for (int k = cb(c); k < ce(c) && !sat; ++k) {

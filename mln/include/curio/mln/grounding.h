@@ -26,6 +26,8 @@ struct GroundingOptions {
   /// Force closed / open world for these predicates.
   std::vector<int> closed_world;
   std::vector<int> open_world;
+  /// Ground soft formulas of weight 0 too (weight learning); inference drops them.
+  bool keep_zero_weight_formulas = false;
   std::size_t max_ground_clauses = 20'000'000;
   std::size_t max_ground_atoms = 20'000'000;
   std::uint64_t max_bindings = 2'000'000'000;  // enumerated variable bindings, all formulas

@@ -40,6 +40,7 @@ struct LearningResult {
   double objective = 0.0;
   int iterations = 0;
   bool converged = false;
+  std::string message;  // the optimiser's termination message
   double seconds = 0.0;
 };
 
