@@ -227,5 +227,29 @@ TEST(dialogueInterpretAll, TwoActsAboutDifferentReferentsGiveTwoIntentions) {
   EXPECT_NE(one.error().message().find("say them one at a time"), std::string::npos);
 }
 
+TEST(dialogueRules, BrokenRuleFilesAreRefusedWithTheirLocation) {
+  const std::string dir = std::string(CURIO_TEST_DATA_DIR) + "/dialogue/";
+  auto missing = LoadIntentionRules(dir + "missing_rule.kb");
+  ASSERT_FALSE(missing.has_value());
+  EXPECT_EQ(missing.error().code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(missing.error().message(),
+            dir + "missing_rule.kb: intention rule \"teach\" is missing (docs/dialogue.md lists "
+                  "the rules Interpret reads back)");
+  auto malformed = LoadIntentionRules(dir + "malformed.kb");
+  ASSERT_FALSE(malformed.has_value());
+  EXPECT_EQ(malformed.error().code(), StatusCode::kInvalidData);
+  // The unclosed "asks(" of line 3 runs to the end of the file (line 4, column 1).
+  EXPECT_EQ(malformed.error().location().line, 4) << malformed.error();
+  EXPECT_NE(malformed.error().message().find("\"asks\", got end of input"), std::string::npos)
+      << malformed.error();
+  auto absent = LoadIntentionRules(dir + "no_such.kb");
+  ASSERT_FALSE(absent.has_value());
+  EXPECT_EQ(absent.error().code(), StatusCode::kNotFound) << absent.error();
+  DialogueOptions bad;
+  bad.realiser.believe_type = 0.9;
+  EXPECT_EQ(DialogueState::Create(bad).error().message(),
+            "RealiserOptions::believe_type = 0.9; must be in (0, certain_type]");
+}
+
 }  // namespace
 }  // namespace curio::dialogue
