@@ -11,6 +11,7 @@
 #include <numeric>
 #include <string>
 
+#include "curio/core/file.h"
 #include "curio/core/rng.h"
 #include "curio/core/timer.h"
 #include "curio/kde/concept_learner.h"
@@ -98,6 +99,47 @@ BENCHMARK(BM_Uci_OnlineKde)
     ->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
+
+// Few-shot curve (1, 2, 3, 5, 10 labelled samples per class, 5 seeds): accuracy and how often
+// "unknown" wins; written as kde_fewshot_<set>.csv in the working directory.
+void BM_FewShot_Uci(benchmark::State& state) {
+  const std::string name = kSets[static_cast<std::size_t>(state.range(0))];
+  const std::string path = std::string(CURIO_FIXTURES_DIR) + "/uci/" + name;
+  if (!std::filesystem::exists(path)) {
+    state.SkipWithError(("fixtures absent: " + path).c_str());
+    return;
+  }
+  const Result<Dataset> data = ReadCsvDataset(path);
+  if (!data.ok()) {
+    state.SkipWithError(data.error().ToString().c_str());
+    return;
+  }
+  for (auto _ : state) {
+    std::string csv = "shots_per_class,seed,accuracy,accuracy_with_unknown,unknown_rate\n";
+    for (int k : {1, 2, 3, 5, 10}) {
+      double acc = 0.0, unk = 0.0;
+      for (int seed = 0; seed < kSeeds; ++seed) {
+        StreamOptions so;
+        so.seed = static_cast<std::uint64_t>(seed);
+        so.max_per_class = k;
+        const Result<StreamResult> r = RunStream({}, *data, so);
+        if (!r.ok()) {
+          state.SkipWithError(r.error().ToString().c_str());
+          return;
+        }
+        csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f}\n", k, seed, r->accuracy,
+                           r->accuracy_with_unknown, r->unknown_rate);
+        acc += r->accuracy;
+        unk += r->unknown_rate;
+      }
+      state.counters[fmt::format("acc_{}", k)] = acc / kSeeds;
+      state.counters[fmt::format("unknown_{}", k)] = unk / kSeeds;
+    }
+    const std::string out = "kde_fewshot_" + name;
+    if (Status st = WriteFileAtomically(out, csv); !st.ok()) state.SkipWithError(st.ToString().c_str());
+  }
+}
+BENCHMARK(BM_FewShot_Uci)->DenseRange(0, 2)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // One OnlineKde update on a stream from a standard normal in d dimensions (after 200 warm-up
 // points), exact and diagonal bandwidth.
