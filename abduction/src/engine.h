@@ -201,6 +201,7 @@ class State {
   mutable std::vector<double> scratch_future_;
   mutable std::vector<int> scratch_leaf_;
   mutable std::vector<std::pair<int, double>> scratch_buckets_;
+  mutable std::vector<int> by_pred_start_, by_pred_items_;  // goals grouped by predicate (CSR)
 };
 
 }  // namespace curio::abduction::internal

@@ -355,6 +355,15 @@ double State::LowerBound() const {
     return ((s[U(p / 64)] >> (p % 64)) & 1U) != 0;
   };
   const int n = static_cast<int>(goals_.size());
+  by_pred_start_.assign(pc + 1, 0);
+  for (const Goal& g : goals_) ++by_pred_start_[U(g.pred) + 1];
+  for (std::size_t p = 0; p < pc; ++p) by_pred_start_[p + 1] += by_pred_start_[p];
+  by_pred_items_.resize(goals_.size());
+  {
+    std::vector<int>& fill = scratch_leaf_;
+    fill.assign(by_pred_start_.begin(), by_pred_start_.end() - 1);
+    for (int j = 0; j < n; ++j) by_pred_items_[U(fill[U(goals_[U(j)].pred)]++)] = j;
+  }
   for (int j : agenda_) {
     const Goal& g = goals_[U(j)];
     const int r = g.mode == Mode::kAssume ? std::max(0, c_.max_depth - g.depth) : 0;
@@ -463,7 +472,6 @@ bool State::Unifiable(int a, int b) const {
 // The bound is the minimum over the fates (Hobbs et al. 1993 cost semantics; admissible).
 double State::ShareBound(int j, const std::vector<std::uint64_t>& twice) const {
   const Goal& g = goals_[U(j)];
-  const int n = static_cast<int>(goals_.size());
   const int d1 = c_.max_depth + 1;
   const std::size_t pc = U(c_.PredCount());
   auto bit = [](const std::vector<std::uint64_t>& s, int p) {
@@ -471,10 +479,11 @@ double State::ShareBound(int j, const std::vector<std::uint64_t>& twice) const {
   };
   // assume / join
   bool sharable = bit(twice, g.pred);
-  for (int i = 0; i < n && !sharable; ++i) {
+  for (int bi = by_pred_start_[U(g.pred)]; bi < by_pred_start_[U(g.pred) + 1] && !sharable; ++bi) {
+    const int i = by_pred_items_[U(bi)];
     if (i == j) continue;
     const Goal& o = goals_[U(i)];
-    if (o.pred != g.pred || o.mode == Mode::kProve) continue;
+    if (o.mode == Mode::kProve) continue;
     bool ok = true;
     for (int a = 0; a < g.n && ok; ++a)
       ok = Unifiable(lit_args_[U(g.first + a)], lit_args_[U(o.first + a)]);
@@ -508,9 +517,8 @@ double State::ShareBound(int j, const std::vector<std::uint64_t>& twice) const {
       }
       // A current literal of q that could be in the class: then the class is counted in (a).
       bool current = false;
-      for (int i = 0; i < n && !current; ++i) {
-        const Goal& o = goals_[U(i)];
-        if (o.pred != q) continue;
+      for (int bi = by_pred_start_[U(q)]; bi < by_pred_start_[U(q) + 1] && !current; ++bi) {
+        const Goal& o = goals_[U(by_pred_items_[U(bi)])];
         if (k == kNone) {
           current = true;
           break;
