@@ -54,6 +54,7 @@ Status ObjectModelOptions::Validate() const {
   if (!(normal_radius_m > 0.0)) return bad("normal_radius_m", normal_radius_m, "> 0");
   if (!(shot_max_distance > 0.0)) return bad("shot_max_distance", shot_max_distance, "> 0");
   if (!(surface_leaf_m > 0.0)) return bad("surface_leaf_m", surface_leaf_m, "> 0");
+  if (!(shot_surface_leaf_m > 0.0)) return bad("shot_surface_leaf_m", shot_surface_leaf_m, "> 0");
   if (ransac_iterations < 1) return bad("ransac_iterations", ransac_iterations, ">= 1");
   if (!(inlier_threshold_m > 0.0)) return bad("inlier_threshold_m", inlier_threshold_m, "> 0");
   if (min_inliers < 3) return bad("min_inliers", min_inliers, ">= 3");
@@ -200,19 +201,28 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
     }
   }
 
+  // Normals and SHOT work on the surface subsampled to shot_surface_leaf_m: a full Kinect frame
+  // has ~250k points, and the support radii are an order of magnitude above the leaf.
+  pcl::PointCloud<PointT>::Ptr sampled(new pcl::PointCloud<PointT>);
+  {
+    pcl::UniformSampling<PointT> us_surface;
+    us_surface.setInputCloud(surface);
+    us_surface.setRadiusSearch(options.shot_surface_leaf_m);
+    us_surface.filter(*sampled);
+  }
   // Colour SHOT (CSHOT, Salti et al. 2014 §5: shape and CIELab texture histograms) on uniformly
   // sampled keypoints with OMP normals, as in PCL's
   // correspondence-grouping pipeline; one thread keeps results independent of scheduling.
-  if (surface->size() >= 10) {
+  if (sampled->size() >= 10) {
     pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
     pcl::NormalEstimationOMP<PointT, pcl::Normal> ne;
     ne.setNumberOfThreads(1);
     ne.setRadiusSearch(options.normal_radius_m);
-    ne.setInputCloud(surface);
+    ne.setInputCloud(sampled);
     ne.compute(*normals);
     pcl::PointCloud<PointT>::Ptr keypoints(new pcl::PointCloud<PointT>);
     pcl::UniformSampling<PointT> us;
-    us.setInputCloud(surface);
+    us.setInputCloud(sampled);
     us.setRadiusSearch(shot_leaf_m);
     us.filter(*keypoints);
     if (!keypoints->empty()) {
@@ -222,7 +232,7 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
       est.setRadiusSearch(options.shot_radius_m);
       est.setInputCloud(keypoints);
       est.setInputNormals(normals);
-      est.setSearchSurface(surface);
+      est.setSearchSurface(sampled);
       est.compute(shots);
       std::vector<int> keep;
       for (std::size_t k = 0; k < shots.size(); ++k) {
@@ -240,13 +250,13 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
     }
   }
 
-  // Subsampled surface for virtual rendering.
-  pcl::PointCloud<PointT> sub;
-  pcl::UniformSampling<PointT> us_surface;
-  us_surface.setInputCloud(surface);
-  us_surface.setRadiusSearch(options.surface_leaf_m);
-  us_surface.filter(sub);
-  for (const auto& p : sub) {
+  // The surface kept for virtual rendering, denser than SHOT's.
+  pcl::PointCloud<PointT> render_surface;
+  pcl::UniformSampling<PointT> us_render;
+  us_render.setInputCloud(surface);
+  us_render.setRadiusSearch(options.surface_leaf_m);
+  us_render.filter(render_surface);
+  for (const auto& p : render_surface) {
     f.surface.emplace_back(p.x, p.y, p.z);
     f.surface_colors.push_back(Rgb8{p.r, p.g, p.b});
   }
@@ -489,27 +499,42 @@ void Correspond(const ObjectModelOptions& o, const ObjectView& view, const ViewF
   }
 }
 
-// Pose from all correspondences by RANSAC, where a SIFT inlier weighs kSiftWeight SHOT inliers:
-// SHOT matches on symmetric shapes (boxes, cans) support the symmetric poses equally, and the
-// distinctive texture breaks those ties, while shape-defined objects (plain mugs) still align on
-// SHOT alone (seed 002 §2.4 uses both for exactly this reason).
-constexpr double kSiftWeight = 3.0;
+// Pose from correspondences, texture first. SHOT describes local shape, and a symmetric object
+// (box, can) produces the same depth image from symmetric viewpoints, so its SHOT matches support
+// the symmetric poses as strongly as the true one, colour SHOT included. SIFT matches are
+// distinctive: when at least kMinSiftInliers of them agree on a pose, that pose is taken and
+// the SHOT matches only add their inliers; otherwise (plain, shape-defined objects such as mugs)
+// SHOT alone decides. Seed 002 §2.4 combines both cues for exactly these two kinds of object.
+constexpr int kMinSiftInliers = 8;
 
 internal::RigidFit Align(const ObjectModelOptions& o, const Correspondences& c, bool model_to_obs,
                          std::uint64_t seed) {
-  std::vector<Eigen::Vector3f> from, to;
-  std::vector<double> weights;
-  auto add = [&](const std::vector<Eigen::Vector3f>& m, const std::vector<Eigen::Vector3f>& ob,
-                 double w) {
-    for (std::size_t i = 0; i < m.size(); ++i) {
-      from.push_back(model_to_obs ? m[i] : ob[i]);
-      to.push_back(model_to_obs ? ob[i] : m[i]);
-      weights.push_back(w);
+  const auto& sf = model_to_obs ? c.sift_model : c.sift_obs;
+  const auto& st = model_to_obs ? c.sift_obs : c.sift_model;
+  const auto& hf = model_to_obs ? c.shot_model : c.shot_obs;
+  const auto& ht = model_to_obs ? c.shot_obs : c.shot_model;
+  internal::RigidFit fit =
+      internal::RansacRigid(sf, st, o.ransac_iterations, o.inlier_threshold_m, seed);
+  const bool texture = fit.ok && static_cast<int>(fit.inliers.size()) >= kMinSiftInliers;
+  if (!texture) {
+    fit = internal::RansacRigid(hf, ht, o.ransac_iterations, o.inlier_threshold_m, seed + 1);
+    if (!fit.ok) return fit;
+  }
+  // Add the inliers of the other cue under the chosen pose (indices past the first cue's).
+  const auto& of = texture ? hf : sf;
+  const auto& ot = texture ? ht : st;
+  const int base = static_cast<int>(texture ? sf.size() : hf.size());
+  const double thr2 = o.inlier_threshold_m * o.inlier_threshold_m;
+  double ss = fit.rms_m * fit.rms_m * static_cast<double>(fit.inliers.size());
+  for (std::size_t i = 0; i < of.size(); ++i) {
+    const double d2 = (fit.T * of[i].cast<double>() - ot[i].cast<double>()).squaredNorm();
+    if (d2 < thr2) {
+      ss += d2;
+      fit.inliers.push_back(base + static_cast<int>(i));
     }
-  };
-  add(c.sift_model, c.sift_obs, kSiftWeight);
-  add(c.shot_model, c.shot_obs, 1.0);
-  return internal::RansacRigid(from, to, o.ransac_iterations, o.inlier_threshold_m, seed, weights);
+  }
+  fit.rms_m = fit.inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(fit.inliers.size()));
+  return fit;
 }
 
 // Reprojection residual of landmark X in a view with pose camera_T_model (angle-axis + t), with
@@ -733,11 +758,9 @@ Result<AddViewResult> AddView(const ObjectModelOptions& o, const ObjectObservati
     }
     model_T_camera = fit.T;
     r.alignment_inliers = static_cast<int>(fit.inliers.size());
-    int sift_inliers = 0;
-    for (int i : fit.inliers) sift_inliers += i < static_cast<int>(c.sift_model.size()) ? 1 : 0;
-    log::Debug("perception3d", "view {} of '{}': {} SIFT + {} SHOT matches, {} inliers ({} SIFT)",
+    log::Debug("perception3d", "view {} of '{}': {} SIFT + {} SHOT matches, {} inliers",
                model.views.size(), model.label, c.sift_model.size(), c.shot_model.size(),
-               fit.inliers.size(), sift_inliers);
+               fit.inliers.size());
   }
   model.views.push_back(MakeView(f, model_T_camera));
   r.view_index = static_cast<int>(model.views.size()) - 1;

@@ -102,7 +102,7 @@ OrganizedCloud RenderBox(const TexturedBox& box, double az, double el) {
 
 ObjectModelOptions FastOptions() {
   ObjectModelOptions o;
-  o.ransac_iterations = 500;
+  o.ransac_iterations = 2000;
   o.calibration_axes = 2;
   return o;
 }
@@ -130,7 +130,7 @@ TEST(ObjectModelOptions, ValidateNamesFieldAndRule) {
   EXPECT_EQ(c.Validate().message(), "CompletenessOptions::sphere_samples = 2; must be >= 8");
 }
 
-TEST_F(ObjectModelSynthetic, ViewsAlignAndBundleAdjustmentLowersReprojectionError) {
+TEST_F(ObjectModelSynthetic, ViewsAlignToTheirTruePoses) {
   ObjectModel model;
   model.label = "box";
   const ObjectModelOptions o = FastOptions();
@@ -146,7 +146,6 @@ TEST_F(ObjectModelSynthetic, ViewsAlignAndBundleAdjustmentLowersReprojectionErro
       const BundleAdjustmentSummary& ba = r->bundle_adjustment;
       EXPECT_TRUE(ba.usable) << ba.termination;
       EXPECT_GT(ba.landmarks, 10);
-      EXPECT_LE(ba.rms_after_px, ba.rms_before_px + 1e-9);
       std::cout << "view " << r->view_index << ": BA rms " << ba.rms_before_px << " -> "
                 << ba.rms_after_px << " px over " << ba.observations << " observations, "
                 << ba.time_s * 1e3 << " ms\n";
@@ -161,6 +160,53 @@ TEST_F(ObjectModelSynthetic, ViewsAlignAndBundleAdjustmentLowersReprojectionErro
     EXPECT_LT((est.translation() - truth.translation()).norm(), 0.02) << "view " << k;
     EXPECT_LT(Eigen::AngleAxisd(est.linear().transpose() * truth.linear()).angle(), 3.0 * std::numbers::pi / 180);
   }
+}
+
+// Oracle test of bundle adjustment: views aligned from known poses, then perturbed by about a
+// degree and a centimetre; refinement must bring the reprojection error and the pose errors down.
+TEST_F(ObjectModelSynthetic, BundleAdjustmentRecoversPerturbedPoses) {
+  ObjectModel model;
+  model.label = "box";
+  ObjectModelOptions o = FastOptions();
+  o.bundle_adjust = false;
+  const double azimuths[] = {0, 20, 40};
+  for (double az : azimuths) {
+    OrganizedCloud view = RenderBox(*box_, az, 30);
+    ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok());
+  }
+  auto pose_error = [&](std::size_t k) {
+    const Eigen::Isometry3d truth = CameraTWorld(0, 30) * CameraTWorld(azimuths[k], 30).inverse();
+    const Eigen::Isometry3d est = model.views[0].model_T_camera.inverse() * model.views[k].model_T_camera;
+    return (est.translation() - truth.translation()).norm();
+  };
+  // Replace the estimated poses by perturbed true ones, moving the features with them.
+  Rng rng(11);
+  for (std::size_t k = 1; k < 3; ++k) {
+    auto& v = model.views[k];
+    const Eigen::Isometry3d truth_model_T_cam = model.views[0].model_T_camera * CameraTWorld(0, 30) *
+                                                CameraTWorld(azimuths[k], 30).inverse();
+    Eigen::Isometry3d noise = Eigen::Isometry3d::Identity();
+    noise.linear() = Eigen::AngleAxisd(1.0 * std::numbers::pi / 180,
+                                       Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()).normalized())
+                         .toRotationMatrix();
+    noise.translation() = Eigen::Vector3d(0.01, -0.006, 0.004);
+    const Eigen::Isometry3d perturbed = noise * truth_model_T_cam;
+    const Eigen::Isometry3d delta = perturbed * v.model_T_camera.inverse();
+    for (auto& p : v.sift_points) p = (delta * p.cast<double>()).cast<float>();
+    for (auto& p : v.shot_points) p = (delta * p.cast<double>()).cast<float>();
+    for (auto& p : v.surface) p = (delta * p.cast<double>()).cast<float>();
+    v.model_T_camera = perturbed;
+  }
+  const double before1 = pose_error(1), before2 = pose_error(2);
+  BundleAdjustmentSummary ba = BundleAdjust(o, model);
+  ASSERT_TRUE(ba.usable) << ba.termination;
+  std::cout << "BA: " << ba.landmarks << " landmarks, " << ba.observations << " observations, rms "
+            << ba.rms_before_px << " -> " << ba.rms_after_px << " px, pose error " << before1 * 1000
+            << " / " << before2 * 1000 << " -> " << pose_error(1) * 1000 << " / "
+            << pose_error(2) * 1000 << " mm, " << ba.time_s * 1000 << " ms\n";
+  EXPECT_LT(ba.rms_after_px, 0.5 * ba.rms_before_px);
+  EXPECT_LT(pose_error(1), 0.5 * before1);
+  EXPECT_LT(pose_error(2), 0.5 * before2);
 }
 
 TEST_F(ObjectModelSynthetic, RecognisesLearnedObjectWithCorrectPoseAndRejectsClutter) {
@@ -203,10 +249,9 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
   ObjectModelOptions o = FastOptions();
   o.bundle_adjust = false;
   CompletenessOptions co;
-  log::SetLevel(log::Level::kDebug);
   std::vector<double> completeness = {0.0};
   std::vector<double> predicted_gain;
-  for (double az : {0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0}) {
+  for (double az : {0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0, 210.0, 240.0, 270.0, 300.0, 330.0}) {
     if (!model.views.empty()) {
       // The gain predicted for the view about to be learned, from the model before learning it.
       const Eigen::Vector3d dir_model =
@@ -223,8 +268,7 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
     auto rep = AssessCompleteness(co, model);
     ASSERT_TRUE(rep.ok());
     completeness.push_back(rep->completeness);
-    const Eigen::Vector3d wd = (CameraTWorld(0, 30).inverse() * model.views[0].model_T_camera.inverse()).linear() * model.views.back().ViewDirection();
-    std::cout << "az " << az << " dir " << wd.transpose() << " completeness " << rep->completeness << "\n";
+    std::cout << "views " << model.views.size() << ": completeness " << rep->completeness << "\n";
   }
   for (std::size_t i = 1; i < completeness.size(); ++i) {
     EXPECT_GE(completeness[i], completeness[i - 1] - 1e-12) << "after view " << i;
@@ -247,7 +291,6 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
     if (world_dir.z() < -0.9) has_bottom_gap = true;
     if (std::abs(world_dir.z() - 0.5) < 0.1) {
       has_band_gap = true;
-      std::cout << "band gap " << world_dir.transpose() << " p=" << g.detection << "\n";
     }
   }
   EXPECT_TRUE(has_bottom_gap);
