@@ -14,9 +14,13 @@ add_library(curio_perception3d
   src/refine.cc
   src/evaluation.cc
   src/pipeline.cc
-  src/debug_image.cc)
+  src/debug_image.cc
+  src/tracking.cc
+  src/features.cc
+  src/colour_segmentation.cc)
 add_library(curio::perception3d ALIAS curio_perception3d)
 target_include_directories(curio_perception3d PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(curio_perception3d
   PUBLIC curio::core Eigen3::Eigen
   PRIVATE curio::pcl ${OpenCV_LIBS} fmt::fmt curio::warnings)
+include(${CMAKE_CURRENT_SOURCE_DIR}/object_types.cmake)

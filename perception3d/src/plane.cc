@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -98,8 +99,8 @@ double Score(const Plane& pl, const Sample& s, const std::vector<int>& active) {
   return score;
 }
 
-bool TiltOk(const Plane& pl, const Eigen::Vector3f& up, float cos_max) {
-  return pl.normal.dot(up) >= cos_max;
+bool TiltOk(const Plane& pl, const Eigen::Vector3f& up, float cos_max, float max_roll_sin) {
+  return pl.normal.dot(up) >= cos_max && std::abs(pl.normal.x()) <= max_roll_sin;
 }
 
 }  // namespace
@@ -120,7 +121,10 @@ Status PlaneFitOptions::Validate() const {
     return bad("min_plane_fraction", min_plane_fraction, "in (0, 1]");
   if (!(max_range_m > 0)) return bad("max_range_m", max_range_m, "> 0");
   if (!(max_tilt_deg > 0 && max_tilt_deg <= 90)) return bad("max_tilt_deg", max_tilt_deg, "in (0, 90]");
+  if (!(max_roll_deg > 0 && max_roll_deg <= 90)) return bad("max_roll_deg", max_roll_deg, "in (0, 90]");
   if (!(min_support_area_m2 >= 0)) return bad("min_support_area_m2", min_support_area_m2, ">= 0");
+  if (!(min_support_coverage >= 0 && min_support_coverage <= 1))
+    return bad("min_support_coverage", min_support_coverage, "in [0, 1]");
   if (!(max_support_distance_m > 0))
     return bad("max_support_distance_m", max_support_distance_m, "> 0");
   if (up && !(up->allFinite() && up->norm() > 1e-6f))
@@ -244,7 +248,8 @@ Plane Refine(const PlaneFitOptions& o, Plane plane, const OrganizedCloud& cloud,
 // the number of hypotheses scored.
 std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
                             const std::vector<int>& active, const std::vector<int>& score_set,
-                            const Eigen::Vector3f& up, float cos_max, Rng& rng, int& hypotheses) {
+                            const Eigen::Vector3f& up, float cos_max, float roll, Rng& rng,
+                            int& hypotheses) {
   const std::uint64_t n = active.size();
   if (n < 3) return std::nullopt;
   auto random_plane = [&]() -> std::optional<Plane> {
@@ -253,7 +258,7 @@ std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
       const auto b = static_cast<std::size_t>(active[rng.UniformInt(n)]);
       const auto c = static_cast<std::size_t>(active[rng.UniformInt(n)]);
       auto pl = PlaneFrom3(s.p[a], s.p[b], s.p[c]);
-      if (pl && TiltOk(*pl, up, cos_max)) return pl;
+      if (pl && TiltOk(*pl, up, cos_max, roll)) return pl;
     }
     return std::nullopt;
   };
@@ -291,7 +296,7 @@ std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
   auto fitness = [&](const Eigen::Vector3d& x) {
     const Plane pl = FromAngles(x[0], x[1], x[2]);
     ++hypotheses;
-    if (!TiltOk(pl, up, cos_max) || x[2] <= 0) return 0.0;
+    if (!TiltOk(pl, up, cos_max, roll) || x[2] <= 0) return 0.0;
     return Score(pl, s, score_set);
   };
   std::vector<Particle> swarm;
@@ -345,7 +350,9 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
   const Eigen::Vector3f up = o.up ? o.up->normalized() : Eigen::Vector3f(0, -1, 0);
   const float cos_max = static_cast<float>(std::cos(o.max_tilt_deg * std::numbers::pi / 180));
   const float max_z = static_cast<float>(o.max_range_m);
+  const float roll = o.up ? 1.0f : static_cast<float>(std::sin(o.max_roll_deg * std::numbers::pi / 180));
 
+  const float focal = internal::EstimateFocalLength(cloud);
   // Subsample on a grid.
   Sample s;
   const int step = o.subsample_step;
@@ -383,7 +390,7 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
     std::vector<int> score_set;
     const std::size_t stride = std::max<std::size_t>(1, active.size() / kScorePoints);
     for (std::size_t i = 0; i < active.size(); i += stride) score_set.push_back(active[i]);
-    auto best = Search(o, s, active, score_set, up, cos_max, rng, result.summary.hypotheses);
+    auto best = Search(o, s, active, score_set, up, cos_max, roll, rng, result.summary.hypotheses);
     if (!best) break;
     // Keep the sizeable 8-connected components of sample inliers (objects on a table cut it into
     // pieces): isolated coplanar points (wall/floor crossings, noise) are rejected before the
@@ -412,11 +419,18 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
     }
     plane.hull = ConvexHull(std::move(q));
     plane.area_m2 = PolygonArea(plane.hull);
-    // Remove this plane's inliers (full resolution and sample).
+    // Remove this plane's inliers (full resolution and sample), summing their footprints.
+    double footprint = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       const Eigen::Vector3f& p = cloud.points[i];
-      if (p.z() > 0 && p.z() < max_z && std::abs(plane.Height(p)) < InlierBand(o, p.z())) taken[i] = 1;
+      if (taken[i] || !(p.z() > 0 && p.z() < max_z) || !(std::abs(plane.Height(p)) < InlierBand(o, p.z())))
+        continue;
+      taken[i] = 1;
+      footprint += static_cast<double>(p.z()) * p.z() * p.z();
     }
+    plane.coverage = plane.area_m2 > 0 && plane.d > 0
+                         ? footprint / (static_cast<double>(focal) * focal * plane.d) / plane.area_m2
+                         : 0.0;
     std::vector<int> rest;
     for (int i : active) {
       const auto k = static_cast<std::size_t>(i);
@@ -430,7 +444,7 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
   std::string why;
   for (std::size_t i = 0; i < result.planes.size(); ++i) {
     const Plane& pl = result.planes[i];
-    if (!TiltOk(pl, up, cos_max)) continue;
+    if (!TiltOk(pl, up, cos_max, roll)) continue;
     if (pl.d > o.max_support_distance_m) {
       why = fmt::format("plane {} is {:.2f} m from the camera (max_support_distance_m {})", i, pl.d,
                         o.max_support_distance_m);
@@ -439,6 +453,11 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
     if (pl.area_m2 < o.min_support_area_m2) {
       why = fmt::format("plane {} covers {:.3f} m^2 (min_support_area_m2 {})", i, pl.area_m2,
                         o.min_support_area_m2);
+      continue;
+    }
+    if (pl.coverage < o.min_support_coverage) {
+      why = fmt::format("plane {} is sparse: inliers cover {:.0f} % of its hull (min_support_coverage {})",
+                        i, 100 * pl.coverage, o.min_support_coverage);
       continue;
     }
     if (!result.supporting ||

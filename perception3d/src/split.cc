@@ -4,6 +4,7 @@
 // eq. 3: convex when (n_a - n_b) . (c_a - c_b) > 0) with similar colour.
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <map>

@@ -30,6 +30,10 @@ struct Plane {
   /// Convex hull of the inliers in plane coordinates (see PlaneFrame), counter-clockwise.
   std::vector<Eigen::Vector2f> hull;
   double area_m2 = 0;  // area of the hull.
+  /// Fraction of the hull covered by inliers: sum over inliers of the pixel footprint on the
+  /// plane, z^3 / (f^2 d), divided by area_m2. A seen surface is dense (mOSD tables 0.4-0.7);
+  /// a plane made of scattered coplanar pixels (a floor glimpsed between furniture) is not.
+  double coverage = 0;
 
   /// Signed distance (metres) of p above the plane (positive on the camera side).
   float Height(const Eigen::Vector3f& p) const { return normal.dot(p) + d; }
@@ -66,13 +70,18 @@ struct PlaneFitOptions {
   double inlier_k_per_m = 0.006;     // k, metres^-1; >= 0.
   int refine_rounds = 2;             // least-squares refits on the full-resolution inliers; >= 0.
   int max_planes = 3;                // planes extracted one after another; >= 1.
-  double min_plane_fraction = 0.05;  // a plane needs this fraction of the valid points; (0, 1].
+  double min_plane_fraction = 0.10;  // a plane needs this fraction of the valid points (the
+                                     // robot looks at the surface it works on); (0, 1].
   double max_range_m = 3.5;          // ignore points farther than this (Kinect noise); > 0.
   /// Expected "up" direction in the camera frame (unit length after normalisation), e.g. from
   /// head kinematics; unset: camera -y (image up), which holds for a level or tilted-down camera.
   std::optional<Eigen::Vector3f> up;
   double max_tilt_deg = 60;          // a supporting plane's normal lies within this of up; (0, 90].
+  /// Without `up`, the camera may pitch (up to max_tilt_deg) but hardly roll: the normal's
+  /// camera-x component is at most sin(max_roll_deg); (0, 90].
+  double max_roll_deg = 25;
   double min_support_area_m2 = 0.04; // a supporting plane's hull covers at least this; >= 0.
+  double min_support_coverage = 0.25;  // and its inliers cover this fraction of it; [0, 1].
   double max_support_distance_m = 2.0;  // camera-to-plane distance d at most this; > 0.
   std::uint64_t seed = 0;
   Status Validate() const;
