@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: MIT
+# curio::session — recording format (reader, writer, validator), importers, the tabletop world
+# simulator and the scripted tutor of the paper's §4.2 scenario.
+add_library(curio_session
+  src/json_lines.cc
+  src/fields.cc
+  src/recording.cc
+  src/catalogue.cc
+  src/render.cc
+  src/writer.cc
+  src/validate.cc
+  src/tutor.cc
+  src/sim_world.cc
+  src/simulate.cc
+  src/import.cc)
+add_library(curio::session ALIAS curio_session)
+# Only the agent's World interface (agent/include/curio/agent/world.h: plain structs and an
+# abstract class, no out-of-line code) is used, so session takes the header and not the library.
+target_include_directories(curio_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/agent/include)
+target_link_libraries(curio_session
+  PUBLIC curio::core curio::perception3d Eigen3::Eigen
+  PRIVATE fmt::fmt curio::warnings)
