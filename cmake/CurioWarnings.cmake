@@ -6,4 +6,7 @@ add_library(curio_warnings INTERFACE)
 add_library(curio::warnings ALIAS curio_warnings)
 target_compile_options(curio_warnings INTERFACE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion
-    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual>)
+    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual>
+  # GCC 12 at -O3 reports -Wrestrict inside std::string's char_traits for ordinary appends
+  # (GCC bug 105329, a false positive); keep the warning but not as an error.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-error=restrict>)
