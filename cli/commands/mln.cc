@@ -157,8 +157,9 @@ Status RunInfer(Context& ctx, MlnArgs& a, bool map) {
   CURIO_ASSIGN_OR_RETURN(GroundNetwork net, Ground(l.mln, l.db, l.grounding));
   ReportGrounding(ctx, net);
   std::ostringstream out;
-  auto& atoms = ctx.results()[map ? "map" : "marginals"];
-  atoms = json::OrderedJson::object();
+  // Built apart and stored last: ordered_json keeps members in a vector, so a reference into
+  // results() would dangle once ReportSummary adds a member.
+  json::OrderedJson atoms = json::OrderedJson::object();
   auto emit_atoms = [&](auto value_of) {
     for (int i = 0; i < net.num_atoms(); ++i) {
       const int p = net.atom_predicate[static_cast<std::size_t>(i)];
@@ -189,6 +190,7 @@ Status RunInfer(Context& ctx, MlnArgs& a, bool map) {
       atoms[name] = p;
     });
   }
+  ctx.results()[map ? "map" : "marginals"] = std::move(atoms);
   return Emit(ctx, a.results, out.str());
 }
 
