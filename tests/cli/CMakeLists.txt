@@ -10,3 +10,8 @@ set_tests_properties(cli.unknown_command_exits_64 PROPERTIES LABELS integration)
 add_test(NAME cli.json_info_is_one_document
   COMMAND ${CMAKE_COMMAND} -DCURIO=$<TARGET_FILE:curio> -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_json.cmake)
 set_tests_properties(cli.json_info_is_one_document PROPERTIES LABELS integration)
+# The bundled demo recording must stay a valid recording (format v1).
+if(TARGET curio_session)
+  add_test(NAME cli.validate_bundled_demo COMMAND curio validate ${PROJECT_SOURCE_DIR}/datasets/demo)
+  set_tests_properties(cli.validate_bundled_demo PROPERTIES LABELS integration)
+endif()
