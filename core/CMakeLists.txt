@@ -5,6 +5,7 @@ add_library(curio_core
   src/file.cc
   src/json.cc
   src/log.cc
+  src/plot.cc
   src/rng.cc
   src/status.cc
   src/text.cc
