@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <system_error>
+#include <utility>
 
 namespace curio {
 namespace {
@@ -180,6 +181,80 @@ void AtomicFileWriter::Abort() {
     ::unlink(temp_path_.c_str());
     temp_path_.clear();
   }
+}
+
+JournalFile::JournalFile(JournalFile&& other) noexcept
+    : path_(std::move(other.path_)), fd_(std::exchange(other.fd_, -1)), size_(other.size_) {}
+
+JournalFile& JournalFile::operator=(JournalFile&& other) noexcept {
+  if (this != &other) {
+    Close();
+    path_ = std::move(other.path_);
+    fd_ = std::exchange(other.fd_, -1);
+    size_ = other.size_;
+  }
+  return *this;
+}
+
+JournalFile::~JournalFile() { Close(); }
+
+void JournalFile::Close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+Status JournalFile::Open(const std::string& path, std::uint64_t keep_bytes) {
+  Close();
+  path_ = path;
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) return IoError(fmt::format("{}: cannot open for appending: {}", path, ErrnoText(errno)));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) {
+    const int err = errno;
+    Close();
+    return IoError(fmt::format("{}: cannot stat: {}", path, ErrnoText(err)));
+  }
+  if (static_cast<std::uint64_t>(st.st_size) < keep_bytes) {
+    Close();
+    return IoError(fmt::format("{}: holds {} bytes, fewer than the {} a checkpoint recorded", path,
+                               st.st_size, keep_bytes));
+  }
+  if (::ftruncate(fd_, static_cast<off_t>(keep_bytes)) != 0 ||
+      ::lseek(fd_, static_cast<off_t>(keep_bytes), SEEK_SET) < 0) {
+    const int err = errno;
+    Close();
+    return IoError(fmt::format("{}: cannot cut back to {} bytes: {}", path, keep_bytes, ErrnoText(err)));
+  }
+  size_ = keep_bytes;
+  return Status::Ok();
+}
+
+Status JournalFile::Append(std::string_view bytes) {
+  if (fd_ < 0) return Internal(fmt::format("{}: Append() without a successful Open()", path_));
+  while (!bytes.empty()) {
+    const ssize_t got = ::write(fd_, bytes.data(), bytes.size());
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      return IoError(fmt::format("{}: append failed after {} bytes: {}", path_, size_, ErrnoText(errno)));
+    }
+    size_ += static_cast<std::uint64_t>(got);
+    bytes.remove_prefix(static_cast<std::size_t>(got));
+  }
+  return Status::Ok();
+}
+
+Status JournalFile::Sync() {
+  if (fd_ < 0) return Internal(fmt::format("{}: Sync() without a successful Open()", path_));
+  if (::fsync(fd_) != 0) return IoError(fmt::format("{}: fsync failed: {}", path_, ErrnoText(errno)));
+  return Status::Ok();
+}
+
+Status JournalFile::Publish(const std::string& final_path) {
+  CURIO_RETURN_IF_ERROR(Sync());
+  Close();
+  if (::rename(path_.c_str(), final_path.c_str()) != 0)
+    return IoError(fmt::format("{}: cannot rename to {}: {}", path_, final_path, ErrnoText(errno)));
+  return FsyncDir(ParentDir(final_path));
 }
 
 Status WriteFileAtomically(const std::string& path,

@@ -106,6 +106,34 @@ TEST_F(AtomicFileTest, ReadFileErrors) {
   EXPECT_EQ(ReadFile(Path("big"), limit).error().code(), StatusCode::kResourceExhausted);
 }
 
+TEST_F(AtomicFileTest, JournalAppendsCutsBackAndPublishes) {
+  JournalFile j;
+  ASSERT_TRUE(j.Open(Path("trace.part")).ok());
+  ASSERT_TRUE(j.Append("line 1\n").ok());
+  ASSERT_TRUE(j.Sync().ok());
+  const std::uint64_t checkpoint = j.size();
+  ASSERT_TRUE(j.Append("line 2 (after the checkpoint, lost on resume)\n").ok());
+  EXPECT_EQ(*ReadFile(Path("trace.part")), "line 1\nline 2 (after the checkpoint, lost on resume)\n");
+  // A resumed run cuts the journal back to the checkpoint and goes on from there.
+  JournalFile resumed;
+  ASSERT_TRUE(resumed.Open(Path("trace.part"), checkpoint).ok());
+  EXPECT_EQ(resumed.size(), checkpoint);
+  ASSERT_TRUE(resumed.Append("line 2\n").ok());
+  ASSERT_TRUE(resumed.Publish(Path("trace.jsonl")).ok());
+  EXPECT_EQ(*ReadFile(Path("trace.jsonl")), "line 1\nline 2\n");
+  EXPECT_FALSE(fs::exists(Path("trace.part")));
+}
+
+TEST_F(AtomicFileTest, JournalShorterThanItsCheckpointIsAnError) {
+  ASSERT_TRUE(WriteFileAtomically(Path("short.part"), "abc").ok());
+  JournalFile j;
+  const Status s = j.Open(Path("short.part"), 10);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kIoError);
+  EXPECT_NE(s.message().find("fewer than the 10"), std::string::npos) << s;
+  EXPECT_EQ(*ReadFile(Path("short.part")), "abc");  // untouched
+}
+
 TEST(Hash, Fnv1aKnownValues) {
   EXPECT_EQ(Fnv1a64(""), 14695981039346656037ULL);
   EXPECT_EQ(Fnv1a64Hex("a"), "af63dc4c8601ec8c");

@@ -62,6 +62,37 @@ class AtomicFileWriter {
   AtomicWriteOptions options_;
 };
 
+/// An append-only file for a long run's partial output (a trace, a log of frames): bytes appended
+/// with write(2) survive a killed process; Sync() makes them durable at a checkpoint, and Open()
+/// with `keep_bytes` cuts the file back to the last checkpoint when a run resumes. The completed
+/// output is published atomically by Publish() (fsync + rename).
+class JournalFile {
+ public:
+  JournalFile() = default;
+  JournalFile(const JournalFile&) = delete;
+  JournalFile& operator=(const JournalFile&) = delete;
+  JournalFile(JournalFile&& other) noexcept;
+  JournalFile& operator=(JournalFile&& other) noexcept;
+  ~JournalFile();
+
+  /// Opens (creating) `path` and truncates it to `keep_bytes` (0: empty). IoError when the file is
+  /// shorter than `keep_bytes` or cannot be opened.
+  Status Open(const std::string& path, std::uint64_t keep_bytes = 0);
+  Status Append(std::string_view bytes);
+  /// fsync; the bytes written so far survive a crash of the machine.
+  Status Sync();
+  /// Sync, close and rename to `final_path` (then fsync its folder).
+  Status Publish(const std::string& final_path);
+  std::uint64_t size() const { return size_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  void Close();
+  std::string path_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+};
+
 /// Open + Write + Commit in one call.
 Status WriteFileAtomically(const std::string& path,
                            std::string_view content,
