@@ -6,6 +6,7 @@
 //    1000 samples + 100 burn-in; counters: ground/sample seconds, peak RSS.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <time.h>
 
 #include <filesystem>
 #include <sstream>
@@ -14,6 +15,12 @@
 
 namespace curio::mln {
 namespace {
+
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 double PeakRssMb() {
   rusage u{};
@@ -112,18 +119,25 @@ void CseSample(benchmark::State& state, Method method) {
   o.method = method;
   o.samples = 1000;
   o.burn_in = 100;
-  double ground_s = 0, per_sample = 0, ess = 0;
+  double ground_s = 0, per_sample = 0, ess = 0, ground_cpu = 0, infer_cpu = 0;
   for (auto _ : state) {
+    const double t0 = CpuSeconds();
     auto net = Ground(c.mln, c.db, c.g);  // end-to-end: grounding + sampling
     CURIO_CHECK(net.ok()) << net.status();
+    const double t1 = CpuSeconds();
     auto m = Infer(*net, o);
     CURIO_CHECK(m.ok()) << m.status();
+    const double t2 = CpuSeconds();
     ground_s = net->stats.seconds;
     per_sample = m->summary.seconds_per_sample;
     ess = m->summary.min_ess;
+    ground_cpu = t1 - t0;
+    infer_cpu = t2 - t1;
   }
   state.counters["ground_s"] = ground_s;
-  state.counters["per_sample_ms"] = per_sample * 1e3;
+  state.counters["per_sample_ms"] = per_sample * 1e3;  // wall
+  state.counters["ground_cpu_s"] = ground_cpu;
+  state.counters["per_sample_cpu_ms"] = infer_cpu / (o.samples + o.burn_in) * 1e3;
   state.counters["min_ess"] = ess;
   state.counters["peak_rss_mb"] = PeakRssMb();
 }

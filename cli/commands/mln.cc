@@ -146,6 +146,7 @@ void BindInference(CommandRegistry& r, CLI::App* sub, MlnArgs& a) {
   r.Bind(sub, "--exact-max-atoms", a.inference.exact_max_atoms, "largest component solved exactly by --method auto", "exact_max_atoms");
   r.Bind(sub, "--walk-sweeps", a.inference.walk_sweeps, "SampleSAT moves in the solution set per step, in sweeps of the component", "walk_sweeps");
   r.Bind(sub, "--walk-steps", a.inference.walk_steps, "SampleSAT moves in the solution set per step, fixed part", "walk_steps");
+  r.Bind(sub, "--gibbs-sweeps", a.inference.gibbs_sweeps, "block-Gibbs sweeps after each MC-SAT step (0 = pure MC-SAT)", "gibbs_sweeps");
   r.Bind(sub, "--max-ground-clauses", a.grounding.max_ground_clauses, "grounding limit (clauses)", "max_ground_clauses");
   r.Bind(sub, "--max-ground-atoms", a.grounding.max_ground_atoms, "grounding limit (atoms)", "max_ground_atoms");
 }

@@ -3,14 +3,16 @@
 //  * Exact: Gray-code enumeration of the free atoms, O(degree) per world.
 //  * MC-SAT (Poon & Domingos 2006, Alg. 1): slice sampling; each step selects M = hard clauses +
 //    each satisfied clause with w > 0 (resp. unsatisfied with w < 0, negated) with probability
-//    1 - exp(-|w|). The selection is drawn lazily, the first time a clause is touched in the step
-//    (it depends only on the clause's state at the start of the step, which is still its state
-//    then). SampleSAT (Wei et al. 2004) starts from the previous sample, which satisfies M by
-//    construction, so its WalkSAT phase is only needed to find the first state satisfying the
-//    hard clauses; the walk inside the solution set uses zero-temperature annealing moves
-//    (random atom flip or block swap, kept iff no clause of M breaks). That move is symmetric and
-//    stays in SAT(M), so it leaves the uniform distribution on SAT(M) invariant and the chain has
-//    the MLN distribution as its stationary law (no SampleSAT bias).
+//    1 - exp(-|w|). The selection coin of a clause is drawn lazily, the first time a move would
+//    violate it (it depends only on the clause's state at the start of the step, which is still
+//    its state then). SampleSAT (Wei et al. 2004) starts from the previous sample, which satisfies
+//    M by construction, so its WalkSAT phase is only needed to find the first state satisfying
+//    the hard clauses; the walk inside the solution set uses zero-temperature annealing moves
+//    (random atom flip, pair flip or block swap, kept iff no clause of M breaks). Those moves are
+//    symmetric and stay in SAT(M), so they leave the uniform distribution on SAT(M) invariant and
+//    the chain has the MLN distribution as its stationary law (no SampleSAT bias). Each step is
+//    followed by `gibbs_sweeps` block-Gibbs sweeps (also invariant), which break MC-SAT's long
+//    stays in states whose strong clauses keep being selected.
 //  * Gibbs: single-site conditionals, and one categorical draw per exactly-one block.
 //  * MaxWalkSAT (Kautz et al. 1997) for MAP, block-aware.
 #include "curio/mln/inference.h"
@@ -34,10 +36,15 @@ Status InferenceOptions::Validate() const {
     return InvalidArgument(fmt::format("InferenceOptions::exact_max_atoms = {}; must be in [0, 30]", exact_max_atoms));
   if (samples < 1) return InvalidArgument(fmt::format("InferenceOptions::samples = {}; must be >= 1", samples));
   if (burn_in < 0) return InvalidArgument(fmt::format("InferenceOptions::burn_in = {}; must be >= 0", burn_in));
+  if (static_cast<long long>(burn_in) + samples >= (1LL << 30))
+    return InvalidArgument(fmt::format("InferenceOptions::burn_in + samples = {}; must be < 2^30",
+                                       static_cast<long long>(burn_in) + samples));
   if (chains < 1 || chains > 256)
     return InvalidArgument(fmt::format("InferenceOptions::chains = {}; must be in [1, 256]", chains));
   if (!(walk_sweeps >= 0.0) || walk_sweeps > 1000.0)
     return InvalidArgument(fmt::format("InferenceOptions::walk_sweeps = {}; must be in [0, 1000]", walk_sweeps));
+  if (gibbs_sweeps < 0 || gibbs_sweeps > 100)
+    return InvalidArgument(fmt::format("InferenceOptions::gibbs_sweeps = {}; must be in [0, 100]", gibbs_sweeps));
   if (walk_steps < 0) return InvalidArgument(fmt::format("InferenceOptions::walk_steps = {}; must be >= 0", walk_steps));
   if (walk_steps == 0 && walk_sweeps == 0.0)
     return InvalidArgument("InferenceOptions::walk_steps = 0 and walk_sweeps = 0; the sampler would never move");
@@ -148,20 +155,150 @@ Result<ExactOut> Exact(const Problem& p, bool want_clauses) {
 
 // ---- samplers -----------------------------------------------------------------------------
 struct ChainOut {
-  std::vector<double> count;          // true count per local atom
+  std::vector<double> count;          // true count (or summed conditional) per local atom
   std::vector<double> clause_count;   // satisfied count per clause (optional)
   std::vector<std::uint8_t> trace;    // samples x n (optional)
   std::vector<std::int8_t> final_state;
 };
 
+// xoshiro256** (Blackman & Vigna), seeded from a curio::Rng stream. The samplers draw a few
+// numbers per move; curio::Rng::Next is out of line, this one inlines into the loops.
+class FastRng {
+ public:
+  explicit FastRng(Rng& source) {
+    for (auto& v : s_) v = source.Next();
+    if ((s_[0] | s_[1] | s_[2] | s_[3]) == 0) s_[0] = 1;
+  }
+  std::uint64_t Next() {
+    const std::uint64_t result = Rotl(s_[1] * 5, 7) * 9;
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = Rotl(s_[3], 45);
+    return result;
+  }
+  std::uint32_t Next32() { return static_cast<std::uint32_t>(Next() >> 32); }
+  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+  bool Coin() { return (Next() >> 63) != 0; }
+  /// Uniform in [0, n), unbiased (Lemire 2019). n > 0.
+  std::uint32_t Below(std::uint32_t n) {
+    std::uint64_t m = static_cast<std::uint64_t>(Next32()) * n;
+    auto low = static_cast<std::uint32_t>(m);
+    if (low < n) {
+      const std::uint32_t t = static_cast<std::uint32_t>(-n) % n;
+      while (low < t) {
+        m = static_cast<std::uint64_t>(Next32()) * n;
+        low = static_cast<std::uint32_t>(m);
+      }
+    }
+    return static_cast<std::uint32_t>(m >> 32);
+  }
+  std::size_t Categorical(const std::vector<double>& p) {  // p sums to 1
+    double u = Uniform();
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      if (u < p[i]) return i;
+      u -= p[i];
+    }
+    return p.size() - 1;
+  }
+
+ private:
+  static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t s_[4];
+};
+
+// The sampler's clause state, 16 bytes per clause: true-literal count, the MC-SAT membership of
+// the current step (stamp = 2 * step + in_m), weight. The kinds and selection thresholds, read
+// only when a clause is about to change, live in separate arrays.
+struct Cell {
+  std::int32_t ntrue = 0;
+  std::int32_t stamp = -1;
+  double weight = 0.0;
+};
+constexpr std::uint8_t kPositive = 0, kNegative = 1, kHard = 2, kZero = 3;
+
+// One occurrence of a literal in a clause. For clauses of one or two literals `other` is the other
+// literal (a unit clause gets the literal of a constant-false sentinel atom): such a clause
+// changes its truth exactly when `other` is false, so a flip reads one byte of the assignment
+// instead of the clause's count. Longer clauses (`other` = -1) keep a true-literal count.
+struct Occ {
+  std::uint32_t clause_kind;  // clause id | kind << 30
+  std::int32_t other;
+  int clause() const { return static_cast<int>(clause_kind & 0x3fffffffu); }
+  std::uint8_t kind() const { return static_cast<std::uint8_t>(clause_kind >> 30); }
+};
+
+// MC-SAT, Gibbs and the Rao-Blackwellised estimates over one component.
+//
+// MC-SAT's clause selection is drawn lazily and exactly: a clause is "good" when satisfied with
+// w > 0 (unsatisfied with w < 0); M holds the hard clauses and each clause good at the start of
+// the step with probability 1 - e^{-|w|}. A clause's coin is only needed the first time a move
+// would make it bad, and it is drawn then (the coins are independent of the walk, so revealing
+// them lazily does not change their law); a clause that turns good without a coin was bad at the
+// start of the step and is marked "not in M". `broken_` counts the clauses of M the current state
+// violates: single flips are checked before they are made (stopping at the first clause of M that
+// would break), pair moves and block swaps are made and undone if broken_ > 0.
 class Sampler {
  public:
-  Sampler(const Problem& p, const InferenceOptions& o, Rng rng) : p_(p), o_(o), rng_(rng) {
-    stamp_.assign(static_cast<std::size_t>(p.num_clauses()), -1);
-    inm_.assign(static_cast<std::size_t>(p.num_clauses()), 0);
-    keep_prob_.resize(static_cast<std::size_t>(p.num_clauses()));
-    for (int c = 0; c < p.num_clauses(); ++c)
-      keep_prob_[static_cast<std::size_t>(c)] = 1.0 - std::exp(-std::fabs(p.weight[static_cast<std::size_t>(c)]));
+  Sampler(const Problem& p, const InferenceOptions& o, Rng rng) : p_(p), o_(o), seed_rng_(rng), rng_(seed_rng_) {
+    const int nc = p.num_clauses();
+    // Clauses renumbered by their smallest atom, and occurrence lists in that order, so that the
+    // clauses of one atom lie close together and a flip walks memory mostly forwards.
+    std::vector<int> key(static_cast<std::size_t>(nc)), count(static_cast<std::size_t>(p.n) + 1, 0);
+    for (int c = 0; c < nc; ++c) {
+      int lo = p.n;
+      for (int j = p.cstart[static_cast<std::size_t>(c)]; j < p.cstart[static_cast<std::size_t>(c) + 1]; ++j)
+        lo = std::min(lo, p.lits[static_cast<std::size_t>(j)] >> 1);
+      key[static_cast<std::size_t>(c)] = lo;
+      ++count[static_cast<std::size_t>(lo) + 1];
+    }
+    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+    order_.resize(static_cast<std::size_t>(nc));
+    pos_.resize(static_cast<std::size_t>(nc));
+    for (int c = 0; c < nc; ++c) {
+      const int at = count[static_cast<std::size_t>(key[static_cast<std::size_t>(c)])]++;
+      order_[static_cast<std::size_t>(at)] = c;
+      pos_[static_cast<std::size_t>(c)] = at;
+    }
+    cells_.resize(static_cast<std::size_t>(nc));
+    kind_.resize(static_cast<std::size_t>(nc));
+    keep_.resize(static_cast<std::size_t>(nc));
+    short_.resize(static_cast<std::size_t>(nc));
+    cstart_.assign(1, 0);
+    for (int i = 0; i < nc; ++i) {
+      const auto c = static_cast<std::size_t>(order_[static_cast<std::size_t>(i)]);
+      const double w = p.weight[c];
+      cells_[static_cast<std::size_t>(i)].weight = p.hard[c] ? 0.0 : w;
+      kind_[static_cast<std::size_t>(i)] = p.hard[c] ? kHard : w > 0 ? kPositive : w < 0 ? kNegative : kZero;
+      const double q = 1.0 - std::exp(-std::fabs(w));
+      keep_[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(std::min(4294967295.0, std::floor(q * 4294967296.0)));
+      lits_.insert(lits_.end(), p.lits.begin() + p.cstart[c], p.lits.begin() + p.cstart[c + 1]);
+      cstart_.push_back(static_cast<int>(lits_.size()));
+      const int len = p.cstart[c + 1] - p.cstart[c];
+      short_[static_cast<std::size_t>(i)] = len == 1 || (len == 2 && (p.lits[static_cast<std::size_t>(p.cstart[c])] >> 1) != (p.lits[static_cast<std::size_t>(p.cstart[c]) + 1] >> 1));
+    }
+    const int sentinel_false = 2 * p.n;  // positive literal of atom n, which stays 0
+    ostart_v_.assign(static_cast<std::size_t>(2 * p.n + 1), 0);
+    for (int l : lits_) ++ostart_v_[static_cast<std::size_t>(l) + 1];
+    for (std::size_t i = 1; i < ostart_v_.size(); ++i) ostart_v_[i] += ostart_v_[i - 1];
+    occ_v_.resize(lits_.size());
+    std::vector<int> fill(ostart_v_.begin(), ostart_v_.end() - 1);
+    for (int i = 0; i < nc; ++i) {
+      const int b = cstart_[static_cast<std::size_t>(i)], e = cstart_[static_cast<std::size_t>(i) + 1];
+      for (int j = b; j < e; ++j) {
+        const int l = lits_[static_cast<std::size_t>(j)];
+        int other = -1;
+        if (short_[static_cast<std::size_t>(i)]) other = e - b == 1 ? sentinel_false : lits_[static_cast<std::size_t>(j == b ? b + 1 : b)];
+        occ_v_[static_cast<std::size_t>(fill[static_cast<std::size_t>(l)]++)] =
+            Occ{static_cast<std::uint32_t>(i) | static_cast<std::uint32_t>(kind_[static_cast<std::size_t>(i)]) << 30, other};
+      }
+    }
+    ostart_ = ostart_v_.data();
+    occ_ = occ_v_.data();
+    atom_block_ = p.atom_block.data();
     // Neighbours (atoms sharing a clause, outside blocks) for the pair moves.
     nstart_.assign(static_cast<std::size_t>(p.n) + 1, 0);
     std::vector<int> mark(static_cast<std::size_t>(p.n), -1);
@@ -169,151 +306,246 @@ class Sampler {
       nstart_[static_cast<std::size_t>(a)] = static_cast<int>(nbr_.size());
       if (p.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
       mark[static_cast<std::size_t>(a)] = a;
-      for (int sign = 0; sign < 2; ++sign) {
-        const int l = 2 * a + sign;
-        for (int k = p.ostart[static_cast<std::size_t>(l)]; k < p.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
-          const int c = p.occ[static_cast<std::size_t>(k)];
-          for (int j = p.cstart[static_cast<std::size_t>(c)]; j < p.cstart[static_cast<std::size_t>(c) + 1]; ++j) {
-            const int b = p.lits[static_cast<std::size_t>(j)] >> 1;
-            if (mark[static_cast<std::size_t>(b)] == a || p.atom_block[static_cast<std::size_t>(b)] >= 0) continue;
-            mark[static_cast<std::size_t>(b)] = a;
-            nbr_.push_back(b);
-          }
+      for (int k = ostart_[2 * a]; k < ostart_[2 * a + 2]; ++k) {
+        const int c = occ_[k].clause();
+        for (int j = cstart_[static_cast<std::size_t>(c)]; j < cstart_[static_cast<std::size_t>(c) + 1]; ++j) {
+          const int b = lits_[static_cast<std::size_t>(j)] >> 1;
+          if (mark[static_cast<std::size_t>(b)] == a || p.atom_block[static_cast<std::size_t>(b)] >= 0) continue;
+          mark[static_cast<std::size_t>(b)] = a;
+          nbr_.push_back(b);
         }
       }
     }
     nstart_[static_cast<std::size_t>(p.n)] = static_cast<int>(nbr_.size());
-    const double moves = static_cast<double>(o.walk_steps) + o.walk_sweeps * p.n;
-    eager_ = moves * 2.0 >= static_cast<double>(p.num_clauses()) / std::max(1.0, static_cast<double>(p.lits.size()) / std::max(1, p.n));
   }
 
   Status Start(const std::vector<std::int8_t>* warm) {
+    State s;
     for (int t = 0; t < o_.walksat_tries; ++t) {
-      if (warm && t == 0) s_.Init(p_, *warm);
-      else s_.Init(p_, internal::RandomAssignment(p_, rng_));
-      if (internal::SatisfyHard(p_, s_, rng_, o_.max_walksat_flips, o_.walksat_noise)) return Status::Ok();
+      if (warm && t == 0) s.Init(p_, *warm);
+      else s.Init(p_, internal::RandomAssignment(p_, seed_rng_));
+      if (internal::SatisfyHard(p_, s, seed_rng_, o_.max_walksat_flips, o_.walksat_noise)) {
+        x_ = s.x;
+        x_.push_back(0);  // the sentinel atom
+        block_true_ = s.block_true;
+        for (std::size_t c = 0; c < cells_.size(); ++c) cells_[static_cast<std::size_t>(pos_[c])].ntrue = s.ntrue[c];
+        return Status::Ok();
+      }
     }
     return FailedPrecondition(fmt::format(
         "hard constraints look unsatisfiable: WalkSAT found no state satisfying them in {} tries of "
         "{} flips ({}-atom component)", o_.walksat_tries, o_.max_walksat_flips, p_.n));
   }
 
-  // One MC-SAT step.
+  // One MC-SAT step: `walk_steps + walk_sweeps * n` zero-temperature moves inside SAT(M).
   void McSatStep() {
     ++step_;
-    // Selection of M from the state at the start of the step: one sequential pass (cheaper than
-    // lazy selection when the walk touches most clauses, as a sweep does).
-    if (eager_) {
-      for (int c = 0; c < p_.num_clauses(); ++c) {
-        const std::size_t cu = static_cast<std::size_t>(c);
-        stamp_[cu] = step_;
-        if (p_.hard[cu]) { inm_[cu] = 1; continue; }
-        const double w = p_.weight[cu];
-        const bool sat = s_.ntrue[cu] > 0;
-        inm_[cu] = 0;
-        if ((w > 0) == sat && w != 0.0 && rng_.Uniform() < keep_prob_[cu]) inm_[cu] = sat ? 1 : 2;
-      }
-    }
+    broken_ = 0;  // the state satisfies the hard clauses, and M holds no other clause yet
     const long moves = static_cast<long>(o_.walk_steps) + static_cast<long>(o_.walk_sweeps * p_.n);
+    const auto n = static_cast<std::uint32_t>(p_.n);
     for (long m = 0; m < moves; ++m) {
-      const int a = static_cast<int>(rng_.UniformInt(static_cast<std::uint64_t>(p_.n)));
-      const int b = p_.atom_block[static_cast<std::size_t>(a)];
+      const int a = static_cast<int>(rng_.Below(n));
+      const int b = atom_block_[a];
       if (b < 0) {
         const int deg = nstart_[static_cast<std::size_t>(a) + 1] - nstart_[static_cast<std::size_t>(a)];
-        if (deg == 0 || rng_.Bernoulli(0.5)) {
-          if (FlipKeepsM(a)) s_.Flip(p_, a);
+        if (deg == 0 || rng_.Coin()) {
+          if (FlipKeepsM(a, -1)) Flip<true>(a);
           continue;
         }
         // Pair move: flip a and a random neighbour together. P({a,b}) = (1/n)(1/deg a + 1/deg b)
         // is symmetric, so the move keeps the uniform distribution on SAT(M) invariant; it lets
-        // the walk cross hard pairwise constraints (a v b, !a v !b) that single flips cannot.
-        const int nb = nbr_[static_cast<std::size_t>(nstart_[static_cast<std::size_t>(a)] + static_cast<int>(rng_.UniformInt(static_cast<std::uint64_t>(deg))))];
-        TouchAtom(a);
-        TouchAtom(nb);
-        s_.Flip(p_, a);
-        s_.Flip(p_, nb);
-        if (!(AtomClausesOk(a) && AtomClausesOk(nb))) {
-          s_.Flip(p_, nb);
-          s_.Flip(p_, a);
+        // the walk cross pairwise constraints (a v b, !a v !b) that single flips cannot. A clause
+        // of M that one of the two breaks without containing the other rejects the move early.
+        const int nb = nbr_[static_cast<std::size_t>(nstart_[static_cast<std::size_t>(a)]) + rng_.Below(static_cast<std::uint32_t>(deg))];
+        if (!FlipKeepsM(a, nb) || !FlipKeepsM(nb, a)) continue;
+        Flip<true>(a);
+        Flip<true>(nb);
+        if (broken_ > 0) {
+          Flip<true>(nb);
+          Flip<true>(a);
         }
         continue;
       }
+      // Block swap t -> 0, c -> 1 with a symmetric proposal.
       const auto& mem = p_.blocks[static_cast<std::size_t>(b)];
-      const int t = s_.block_true[static_cast<std::size_t>(b)];
+      const int t = block_true_[static_cast<std::size_t>(b)];
       int c = a;
       if (a == t) {
-        c = mem[rng_.UniformInt(mem.size() - 1)];
+        c = mem[rng_.Below(static_cast<std::uint32_t>(mem.size() - 1))];
         if (c == t) c = mem.back();
       }
-      // Swap t -> 0, c -> 1; keep iff no clause of M breaks.
-      TouchAtom(t);
-      TouchAtom(c);
-      bool ok = true;
-      s_.Flip(p_, t);
-      s_.Flip(p_, c);
-      ok = AtomClausesOk(t) && AtomClausesOk(c);
-      if (!ok) {
-        s_.Flip(p_, c);
-        s_.Flip(p_, t);
+      Flip<true>(t);
+      Flip<true>(c);
+      if (broken_ > 0) {
+        Flip<true>(c);
+        Flip<true>(t);
       }
     }
   }
 
-  void GibbsSweep() {
+  // One sweep of single-site conditionals (atoms outside blocks) and one categorical draw per
+  // block. With `acc`, adds P(x_a = 1 | rest) at the moment of each update: the state then is
+  // distributed as the target, so the sums are Rao-Blackwellised estimates (Gelfand & Smith 1990).
+  void GibbsSweep(std::vector<double>* acc) {
     for (int a = 0; a < p_.n; ++a) {
-      if (p_.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
-      bool flipped_violates = false;
-      const double delta = FlipDelta(a, flipped_violates);
-      if (flipped_violates) continue;
-      if (rng_.Uniform() < 1.0 / (1.0 + std::exp(-delta))) s_.Flip(p_, a);
+      if (atom_block_[a] >= 0) continue;
+      bool violates = false;
+      const double delta = FlipDelta(a, violates);
+      const int cur = x_[static_cast<std::size_t>(a)];
+      const double pf = violates ? 0.0 : 1.0 / (1.0 + std::exp(-delta));  // P(flipped value)
+      if (acc) (*acc)[static_cast<std::size_t>(a)] += cur ? 1.0 - pf : pf;
+      if (pf > 0.0 && rng_.Uniform() < pf) Flip<false>(a);
     }
     for (std::size_t b = 0; b < p_.blocks.size(); ++b) {
       BlockConditional(b);
       const auto& mem = p_.blocks[b];
-      const int t = s_.block_true[b];
-      const std::size_t pick = rng_.Categorical(probs_);
-      if (mem[pick] != t) {
-        s_.Flip(p_, t);
-        s_.Flip(p_, mem[pick]);
+      if (acc) for (std::size_t i = 0; i < mem.size(); ++i) (*acc)[static_cast<std::size_t>(mem[i])] += probs_[i];
+      const int t = block_true_[b];
+      const int pick = mem[rng_.Categorical(probs_)];
+      if (pick != t) {
+        Flip<false>(t);
+        Flip<false>(pick);
       }
     }
   }
 
-  // logw(x with a flipped) - logw(x); sets `flipped_violates` if the flip breaks a hard clause.
-  double FlipDelta(int a, bool& flipped_violates) const {
-    double delta = 0.0;
-    const int cur = s_.x[static_cast<std::size_t>(a)];
-    const int true_lit = 2 * a + (cur ? 0 : 1);
-    for (int k = p_.ostart[static_cast<std::size_t>(true_lit)]; k < p_.ostart[static_cast<std::size_t>(true_lit) + 1]; ++k) {
-      const int c = p_.occ[static_cast<std::size_t>(k)];
-      if (s_.ntrue[static_cast<std::size_t>(c)] == 1) {
-        if (p_.hard[static_cast<std::size_t>(c)]) flipped_violates = true;
-        else delta -= p_.weight[static_cast<std::size_t>(c)];
+  // Adds P(x_a = 1 | rest) for every atom without changing the state.
+  void AccumulateConditionals(std::vector<double>& acc) {
+    for (int a = 0; a < p_.n; ++a) {
+      if (atom_block_[a] >= 0) continue;
+      bool violates = false;
+      const double delta = FlipDelta(a, violates);
+      const int cur = x_[static_cast<std::size_t>(a)];
+      const double pf = violates ? 0.0 : 1.0 / (1.0 + std::exp(-delta));
+      acc[static_cast<std::size_t>(a)] += cur ? 1.0 - pf : pf;
+    }
+    for (std::size_t b = 0; b < p_.blocks.size(); ++b) {
+      BlockConditional(b);
+      const auto& mem = p_.blocks[b];
+      for (std::size_t i = 0; i < mem.size(); ++i) acc[static_cast<std::size_t>(mem[i])] += probs_[i];
+    }
+  }
+
+  /// The assignment of the component's atoms.
+  std::vector<std::int8_t> Assignment() const { return {x_.begin(), x_.end() - 1}; }
+  const std::int8_t* x() const { return x_.data(); }
+  /// Whether problem clause c is satisfied.
+  bool Satisfied(std::size_t c) const { return ClauseSat(pos_[c]); }
+
+ private:
+  bool LitTrue(int l) const { return (x_[static_cast<std::size_t>(l >> 1)] ^ (l & 1)) != 0; }
+  bool ClauseSat(int c) const {
+    if (!short_[static_cast<std::size_t>(c)]) return cells_[static_cast<std::size_t>(c)].ntrue > 0;
+    for (int k = cstart_[static_cast<std::size_t>(c)]; k < cstart_[static_cast<std::size_t>(c) + 1]; ++k)
+      if (LitTrue(lits_[static_cast<std::size_t>(k)])) return true;
+    return false;
+  }
+  // Whether the clause of occurrence o is satisfied by its other literals only (so it changes
+  // when this literal does). Short clauses: the other literal is false; long: the count says.
+  bool OthersFalse(const Occ& o, bool lit_true) const {
+    if (o.other >= 0) return !LitTrue(o.other);
+    return cells_[static_cast<std::size_t>(o.clause())].ntrue == (lit_true ? 1 : 0);
+  }
+
+  // Flips atom a. With kTrack, keeps broken_ and the lazy MC-SAT selection up to date.
+  template <bool kTrack>
+  void Flip(int a) {
+    const int true_lit = 2 * a + (x_[static_cast<std::size_t>(a)] ? 0 : 1);
+    for (const Occ* k = occ_ + ostart_[true_lit], *e = occ_ + ostart_[true_lit + 1]; k != e; ++k) {
+      if (k->other >= 0) {
+        if (kTrack && !LitTrue(k->other)) BecameUnsatisfied(*k);
+      } else if (--cells_[static_cast<std::size_t>(k->clause())].ntrue == 0 && kTrack) {
+        BecameUnsatisfied(*k);
       }
     }
     const int false_lit = true_lit ^ 1;
-    for (int k = p_.ostart[static_cast<std::size_t>(false_lit)]; k < p_.ostart[static_cast<std::size_t>(false_lit) + 1]; ++k) {
-      const int c = p_.occ[static_cast<std::size_t>(k)];
-      if (s_.ntrue[static_cast<std::size_t>(c)] == 0 && !p_.hard[static_cast<std::size_t>(c)])
-        delta += p_.weight[static_cast<std::size_t>(c)];
+    for (const Occ* k = occ_ + ostart_[false_lit], *e = occ_ + ostart_[false_lit + 1]; k != e; ++k) {
+      if (k->other >= 0) {
+        if (kTrack && !LitTrue(k->other)) BecameSatisfied(*k);
+      } else if (cells_[static_cast<std::size_t>(k->clause())].ntrue++ == 0 && kTrack) {
+        BecameSatisfied(*k);
+      }
     }
+    x_[static_cast<std::size_t>(a)] ^= 1;
+    const int b = atom_block_[a];
+    if (b >= 0 && x_[static_cast<std::size_t>(a)]) block_true_[static_cast<std::size_t>(b)] = a;
+  }
+  void BecameUnsatisfied(const Occ& o) {
+    switch (o.kind()) {
+      case kHard: ++broken_; break;
+      case kPositive: GoodToBad(o.clause()); break;
+      case kNegative: BadToGood(o.clause()); break;
+      default: break;
+    }
+  }
+  void BecameSatisfied(const Occ& o) {
+    switch (o.kind()) {
+      case kHard: --broken_; break;
+      case kPositive: BadToGood(o.clause()); break;
+      case kNegative: GoodToBad(o.clause()); break;
+      default: break;
+    }
+  }
+  // Whether flipping a keeps every clause of M that does not contain atom `other` (-1: none)
+  // satisfied. Stops at the first clause of M that would break; draws the coins of the good
+  // clauses it would make bad.
+  bool FlipKeepsM(int a, int other) {
+    const int true_lit = 2 * a + (x_[static_cast<std::size_t>(a)] ? 0 : 1);
+    for (const Occ* k = occ_ + ostart_[true_lit], *e = occ_ + ostart_[true_lit + 1]; k != e; ++k) {
+      const std::uint8_t kind = k->kind();
+      if (kind == kNegative || kind == kZero || !OthersFalse(*k, true)) continue;
+      if ((kind == kHard || InM(k->clause())) && (other < 0 || !ClauseHasAtom(*k, other))) return false;
+    }
+    const int false_lit = true_lit ^ 1;
+    for (const Occ* k = occ_ + ostart_[false_lit], *e = occ_ + ostart_[false_lit + 1]; k != e; ++k) {
+      if (k->kind() != kNegative || !OthersFalse(*k, false)) continue;
+      if (InM(k->clause()) && (other < 0 || !ClauseHasAtom(*k, other))) return false;
+    }
+    return true;
+  }
+  // Membership of a clause that is good now and has not turned good during this step (so it was
+  // good at the start of the step); draws its coin if needed. stamp = 2 * step + in_m.
+  bool InM(int c) {
+    std::int32_t& stamp = cells_[static_cast<std::size_t>(c)].stamp;
+    if ((stamp >> 1) != step_) stamp = 2 * step_ + (rng_.Next32() < keep_[static_cast<std::size_t>(c)] ? 1 : 0);
+    return (stamp & 1) != 0;
+  }
+  void GoodToBad(int c) { broken_ += InM(c) ? 1 : 0; }
+  void BadToGood(int c) {
+    std::int32_t& stamp = cells_[static_cast<std::size_t>(c)].stamp;
+    if ((stamp >> 1) != step_) stamp = 2 * step_;  // bad at the start of the step: not in M
+    else broken_ -= stamp & 1;
+  }
+
+  // logw(x with a flipped) - logw(x); sets `violates` if the flip breaks a hard clause.
+  double FlipDelta(int a, bool& violates) const {
+    double delta = 0.0;
+    const int true_lit = 2 * a + (x_[static_cast<std::size_t>(a)] ? 0 : 1);
+    for (const Occ* k = occ_ + ostart_[true_lit], *e = occ_ + ostart_[true_lit + 1]; k != e; ++k) {
+      if (!OthersFalse(*k, true)) continue;
+      if (k->kind() == kHard) violates = true;
+      delta -= cells_[static_cast<std::size_t>(k->clause())].weight;
+    }
+    const int false_lit = true_lit ^ 1;
+    for (const Occ* k = occ_ + ostart_[false_lit], *e = occ_ + ostart_[false_lit + 1]; k != e; ++k)
+      if (OthersFalse(*k, false)) delta += cells_[static_cast<std::size_t>(k->clause())].weight;
     return delta;
   }
 
   // probs_[i] = P(member i is the true one | rest of the state).
   void BlockConditional(std::size_t b) {
     const auto& mem = p_.blocks[b];
-    const int t = s_.block_true[b];
+    const int t = block_true_[b];
     logw_.assign(mem.size(), 0.0);
     for (std::size_t i = 0; i < mem.size(); ++i) {
       if (mem[i] == t) continue;
       const double base = SoftScoreAround(t, mem[i]);
-      s_.Flip(p_, t);
-      s_.Flip(p_, mem[i]);
+      Flip<false>(t);
+      Flip<false>(mem[i]);
       const bool ok = HardOkAround(t, mem[i]);
       const double after = SoftScoreAround(t, mem[i]);
-      s_.Flip(p_, mem[i]);
-      s_.Flip(p_, t);
+      Flip<false>(mem[i]);
+      Flip<false>(t);
       logw_[i] = ok ? after - base : -std::numeric_limits<double>::infinity();
     }
     double mx = -std::numeric_limits<double>::infinity();
@@ -323,122 +555,51 @@ class Sampler {
     for (std::size_t i = 0; i < mem.size(); ++i) z += (probs_[i] = std::exp(logw_[i] - mx));
     for (double& v : probs_) v /= z;
   }
-
-  State& state() { return s_; }
-
-  // Adds P(x_a = 1 | rest) for every atom (Rao-Blackwellised estimate; Gelfand & Smith 1990).
-  void AccumulateConditionals(std::vector<double>& acc) {
-    for (int a = 0; a < p_.n; ++a) {
-      if (p_.atom_block[static_cast<std::size_t>(a)] >= 0) continue;
-      bool flipped_violates = false;
-      const double delta = FlipDelta(a, flipped_violates);
-      const int cur = s_.x[static_cast<std::size_t>(a)];
-      double p1;
-      if (flipped_violates) p1 = cur;
-      else {
-        const double pf = 1.0 / (1.0 + std::exp(-delta));  // P(flipped value)
-        p1 = cur ? 1.0 - pf : pf;
-      }
-      acc[static_cast<std::size_t>(a)] += p1;
-    }
-    for (std::size_t b = 0; b < p_.blocks.size(); ++b) {
-      BlockConditional(b);
-      const auto& mem = p_.blocks[b];
-      for (std::size_t i = 0; i < mem.size(); ++i) acc[static_cast<std::size_t>(mem[i])] += probs_[i];
-    }
-  }
-
- private:
-  // Records the start-of-step selection of every clause of atom a (before any change).
-  void TouchAtom(int a) {
-    if (eager_) return;
-    for (int sign = 0; sign < 2; ++sign) {
-      const int l = 2 * a + sign;
-      for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k)
-        Select(p_.occ[static_cast<std::size_t>(k)]);
-    }
-  }
-  // inm_: 0 not in M, 1 must stay satisfied, 2 must stay unsatisfied (negated, w < 0).
-  void Select(int c) {
-    const std::size_t cu = static_cast<std::size_t>(c);
-    if (stamp_[cu] == step_) return;
-    stamp_[cu] = step_;
-    if (p_.hard[cu]) { inm_[cu] = 1; return; }
-    const double w = p_.weight[cu];
-    const bool sat = s_.ntrue[cu] > 0;
-    inm_[cu] = 0;
-    if (w > 0 && sat && rng_.Uniform() < keep_prob_[cu]) inm_[cu] = 1;
-    else if (w < 0 && !sat && rng_.Uniform() < keep_prob_[cu]) inm_[cu] = 2;
-  }
-  bool FlipKeepsM(int a) {
-    TouchAtom(a);
-    const int cur = s_.x[static_cast<std::size_t>(a)];
-    const int true_lit = 2 * a + (cur ? 0 : 1);
-    for (int k = p_.ostart[static_cast<std::size_t>(true_lit)]; k < p_.ostart[static_cast<std::size_t>(true_lit) + 1]; ++k) {
-      const int c = p_.occ[static_cast<std::size_t>(k)];
-      if (inm_[static_cast<std::size_t>(c)] == 1 && s_.ntrue[static_cast<std::size_t>(c)] == 1) return false;
-    }
-    const int false_lit = true_lit ^ 1;
-    for (int k = p_.ostart[static_cast<std::size_t>(false_lit)]; k < p_.ostart[static_cast<std::size_t>(false_lit) + 1]; ++k) {
-      const int c = p_.occ[static_cast<std::size_t>(k)];
-      if (inm_[static_cast<std::size_t>(c)] == 2) return false;
-    }
-    return true;
-  }
-  bool AtomClausesOk(int a) const {
-    for (int sign = 0; sign < 2; ++sign) {
-      const int l = 2 * a + sign;
-      for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
-        const int c = p_.occ[static_cast<std::size_t>(k)];
-        const int m = inm_[static_cast<std::size_t>(c)];
-        const int nt = s_.ntrue[static_cast<std::size_t>(c)];
-        if ((m == 1 && nt == 0) || (m == 2 && nt > 0)) return false;
-      }
-    }
-    return true;
-  }
   // Sum of weights of satisfied soft clauses touching a or b (each clause once).
-  double SoftScoreAround(int a, int b) {
+  double SoftScoreAround(int a, int b) const {
     double sum = 0.0;
     for (int atom : {a, b})
-      for (int sign = 0; sign < 2; ++sign) {
-        const int l = 2 * atom + sign;
-        for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
-          const int c = p_.occ[static_cast<std::size_t>(k)];
-          if (atom == b && ClauseHasAtom(c, a)) continue;  // counted with a
-          if (!p_.hard[static_cast<std::size_t>(c)] && s_.ntrue[static_cast<std::size_t>(c)] > 0)
-            sum += p_.weight[static_cast<std::size_t>(c)];
-        }
+      for (int k = ostart_[2 * atom]; k < ostart_[2 * atom + 2]; ++k) {
+        const Occ& o = occ_[k];
+        if (atom == b && ClauseHasAtom(o, a)) continue;  // counted with a
+        if (ClauseSat(o.clause())) sum += cells_[static_cast<std::size_t>(o.clause())].weight;
       }
     return sum;
   }
   bool HardOkAround(int a, int b) const {
     for (int atom : {a, b})
-      for (int sign = 0; sign < 2; ++sign) {
-        const int l = 2 * atom + sign;
-        for (int k = p_.ostart[static_cast<std::size_t>(l)]; k < p_.ostart[static_cast<std::size_t>(l) + 1]; ++k) {
-          const int c = p_.occ[static_cast<std::size_t>(k)];
-          if (p_.hard[static_cast<std::size_t>(c)] && s_.ntrue[static_cast<std::size_t>(c)] == 0) return false;
-        }
+      for (int k = ostart_[2 * atom]; k < ostart_[2 * atom + 2]; ++k) {
+        if (occ_[k].kind() == kHard && !ClauseSat(occ_[k].clause())) return false;
       }
     return true;
   }
-  bool ClauseHasAtom(int c, int a) const {
-    for (int k = p_.cstart[static_cast<std::size_t>(c)]; k < p_.cstart[static_cast<std::size_t>(c) + 1]; ++k)
-      if ((p_.lits[static_cast<std::size_t>(k)] >> 1) == a) return true;
+  bool ClauseHasAtom(const Occ& o, int a) const {
+    if (o.other >= 0) return (o.other >> 1) == a;
+    for (int k = cstart_[static_cast<std::size_t>(o.clause())]; k < cstart_[static_cast<std::size_t>(o.clause()) + 1]; ++k)
+      if ((lits_[static_cast<std::size_t>(k)] >> 1) == a) return true;
     return false;
   }
 
   const Problem& p_;
   const InferenceOptions& o_;
-  Rng rng_;
-  State s_;
-  long step_ = 0;
-  std::vector<long> stamp_;
-  std::vector<std::int8_t> inm_;
-  std::vector<double> keep_prob_, logw_, probs_;
+  Rng seed_rng_;  // initial states and WalkSAT
+  FastRng rng_;   // the chain
+  std::vector<std::int8_t> x_;  // n atoms + the constant-false sentinel
+  std::vector<int> block_true_;
+  std::vector<Cell> cells_;          // sampler clause order
+  std::vector<std::uint8_t> kind_;
+  std::vector<std::uint32_t> keep_;  // P(selected) = keep / 2^32 = 1 - exp(-|w|)
+  std::vector<char> short_;          // at most two literals of distinct atoms (no count kept)
+  std::vector<int> order_, pos_;     // sampler clause -> problem clause, and back
+  std::vector<int> cstart_, lits_, ostart_v_;
+  std::vector<Occ> occ_v_;
+  const int* ostart_ = nullptr;
+  const Occ* occ_ = nullptr;
+  const int* atom_block_ = nullptr;
+  std::int32_t step_ = 0;
+  int broken_ = 0;
+  std::vector<double> logw_, probs_;
   std::vector<int> nstart_, nbr_;
-  bool eager_ = false;
 };
 
 Result<ChainOut> RunChain(const Problem& p, const InferenceOptions& o, Method method, Rng rng,
@@ -449,17 +610,24 @@ Result<ChainOut> RunChain(const Problem& p, const InferenceOptions& o, Method me
   out.count.assign(static_cast<std::size_t>(p.n), 0.0);
   if (want_clauses) out.clause_count.assign(static_cast<std::size_t>(p.num_clauses()), 0.0);
   if (keep_trace) out.trace.reserve(static_cast<std::size_t>(o.samples) * static_cast<std::size_t>(p.n));
+  // Gibbs runs its sweeps; MC-SAT interleaves `gibbs_sweeps` sweeps after each step. The first
+  // sweep of a recorded iteration yields the Rao-Blackwellised estimates.
+  const int sweeps = method == Method::kGibbs ? 1 : o.gibbs_sweeps;
   for (int it = 0; it < o.burn_in + o.samples; ++it) {
-    if (method == Method::kGibbs) sampler.GibbsSweep();
-    else sampler.McSatStep();
-    if (it < o.burn_in) continue;
-    const State& s = sampler.state();
-    if (o.rao_blackwell) sampler.AccumulateConditionals(out.count);
-    else for (int a = 0; a < p.n; ++a) out.count[static_cast<std::size_t>(a)] += s.x[static_cast<std::size_t>(a)];
-    if (keep_trace) out.trace.insert(out.trace.end(), s.x.begin(), s.x.end());
-    for (std::size_t c = 0; c < out.clause_count.size(); ++c) out.clause_count[c] += s.ntrue[c] > 0 ? 1.0 : 0.0;
+    const bool record = it >= o.burn_in;
+    if (method != Method::kGibbs) sampler.McSatStep();
+    for (int k = 0; k < sweeps; ++k) sampler.GibbsSweep(record && k == 0 && o.rao_blackwell ? &out.count : nullptr);
+    if (!record) continue;
+    const std::int8_t* x = sampler.x();
+    if (o.rao_blackwell) {
+      if (sweeps == 0) sampler.AccumulateConditionals(out.count);
+    } else {
+      for (int a = 0; a < p.n; ++a) out.count[static_cast<std::size_t>(a)] += x[static_cast<std::size_t>(a)];
+    }
+    if (keep_trace) out.trace.insert(out.trace.end(), x, x + p.n);
+    for (std::size_t c = 0; c < out.clause_count.size(); ++c) out.clause_count[c] += sampler.Satisfied(c) ? 1.0 : 0.0;
   }
-  out.final_state = sampler.state().x;
+  out.final_state = sampler.Assignment();
   return out;
 }
 

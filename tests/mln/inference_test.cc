@@ -55,35 +55,55 @@ TEST(MlnBinding, ExactMatchesReference) {
 
 TEST(MlnBinding, McSatAndGibbsWithin001OfExact) {
   SKIP_WITHOUT_FIXTURES();
+  const double z = std::exp(3.0) + 2.0 * std::exp(0.5);
+  const double p1 = std::exp(3.0) / z, p2 = std::exp(0.5) / z;  // 0.859, 0.071, 0.071
   for (Method method : {Method::kMcSat, Method::kGibbs}) {
     Engine e = Binding();
     InferenceOptions o;
     o.method = method;
     o.samples = 10000;
-    o.chains = 2;
     o.seed = 7;
     o.rao_blackwell = false;  // plain indicator counts: the harder check
     auto m = e.Query(o);
     ASSERT_TRUE(m.ok()) << m.status();
     auto p = ToMap(*m);
-    // Indicator estimates: MC-SAT's autocorrelation with strong unit weights is inherent (the
-    // chain leaves O1 only when its clause is not selected), so the bound is 4 standard errors
-    // from the reported ESS, floored at 0.01.
-    const double ess = e.last_summary().min_ess;
-    ASSERT_GT(ess, 300.0);
-    const double tol = std::max(0.01, 4.0 * std::sqrt(0.859 * 0.141 / ess));
-    EXPECT_NEAR(p["RefersTo(O1)"], 0.859, tol) << static_cast<int>(method);
-    EXPECT_NEAR(p["RefersTo(O2)"], 0.071, tol);
-    EXPECT_NEAR(p["RefersTo(O3)"], 0.071, tol);
-    EXPECT_LT(e.last_summary().max_rhat, 1.05);
+    EXPECT_NEAR(p["RefersTo(O1)"], p1, 0.01) << static_cast<int>(method);
+    EXPECT_NEAR(p["RefersTo(O2)"], p2, 0.01) << static_cast<int>(method);
+    EXPECT_NEAR(p["RefersTo(O3)"], p2, 0.01) << static_cast<int>(method);
+    // The block draw makes successive samples nearly independent.
+    EXPECT_GT(e.last_summary().min_ess, 5000.0) << static_cast<int>(method);
     // Rao-Blackwellised estimate: the block's conditional is the exact marginal here.
     o.rao_blackwell = true;
     o.samples = 1000;
     auto rb = e.Query(o);
     ASSERT_TRUE(rb.ok());
     auto q = ToMap(*rb);
-    EXPECT_NEAR(q["RefersTo(O1)"], std::exp(3.0) / (std::exp(3.0) + 2.0 * std::exp(0.5)), 1e-9);
+    EXPECT_NEAR(q["RefersTo(O1)"], p1, 1e-9);
   }
+}
+
+// Pure MC-SAT (no interleaved Gibbs sweep) is unbiased too, but autocorrelated: with RefersTo(O1)
+// at unit weight 3 the chain leaves O1 only when that clause is not selected (e^-3 per step), so
+// 10,000 steps give an ESS of about 600 (standard error 0.014). Its long-run average is exact.
+TEST(MlnBinding, PureMcSatIsUnbiased) {
+  SKIP_WITHOUT_FIXTURES();
+  Engine e = Binding();
+  InferenceOptions o;
+  o.method = Method::kMcSat;
+  o.gibbs_sweeps = 0;
+  o.rao_blackwell = false;
+  o.samples = 10000;
+  o.seed = 7;
+  ASSERT_TRUE(e.Query(o).ok());
+  EXPECT_LT(e.last_summary().min_ess, 2000.0);
+  o.samples = 200000;
+  auto m = e.Query(o);
+  ASSERT_TRUE(m.ok()) << m.status();
+  auto p = ToMap(*m);
+  const double z = std::exp(3.0) + 2.0 * std::exp(0.5);
+  EXPECT_NEAR(p["RefersTo(O1)"], std::exp(3.0) / z, 0.01);
+  EXPECT_NEAR(p["RefersTo(O2)"], std::exp(0.5) / z, 0.01);
+  EXPECT_NEAR(p["RefersTo(O3)"], std::exp(0.5) / z, 0.01);
 }
 
 TEST(MlnBinding, HardVersionMatchesBlockVersion) {

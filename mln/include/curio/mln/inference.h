@@ -27,6 +27,11 @@ struct InferenceOptions {
   /// free atoms of the component (1.0 = one sweep), plus a fixed number.
   double walk_sweeps = 1.0;
   int walk_steps = 10;
+  /// MC-SAT: block-Gibbs sweeps interleaved after each MC-SAT step (0 = pure MC-SAT). Both
+  /// kernels leave the MLN distribution invariant; the sweep breaks MC-SAT's long stays in a state
+  /// whose strong clauses keep being selected (with a unit weight w the chain leaves only when the
+  /// clause is dropped, probability e^-w per step), and it yields the Rao-Blackwellised estimate.
+  int gibbs_sweeps = 1;
   /// SampleSAT WalkSAT phase (initialisation / after evidence change).
   double walksat_noise = 0.5;
   int max_walksat_flips = 1'000'000;
