@@ -63,6 +63,8 @@ namespace internal {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Relative growth of the IDA* threshold between iterations.
+constexpr double kThresholdStep = 0.02;
 
 class Searcher {
  public:
@@ -76,14 +78,37 @@ class Searcher {
       summary_.message = "no proof: the observations' equalities and inequalities are inconsistent";
       return;
     }
-    Recurse();
+    if (exhaustive_) {
+      Recurse(0.0);
+      return;
+    }
+    // Iterative deepening on the bound (IDA*, Korf 1985) around a depth-first branch and bound:
+    // an iteration explores only the partial proofs whose bound is within the threshold, so the
+    // search never wanders in the region between the optimum and a poor first incumbent.
+    const double root = state_.LowerBound();
+    summary_.root_lower_bound = root;
+    proven_lb_ = root;
+    double threshold = root;
+    for (;;) {
+      threshold_ = threshold;
+      next_threshold_ = kInf;
+      Recurse(root);
+      if (stopped()) return;
+      const bool enough = static_cast<int>(proofs_.size()) >= o_.k_best;
+      if (enough && proofs_.back().cost <= threshold + o_.epsilon) break;
+      if (next_threshold_ == kInf) break;  // nothing was cut by the threshold: exhausted
+      proven_lb_ = next_threshold_;
+      threshold = std::max(next_threshold_, threshold + std::max(10 * o_.epsilon,
+                                                                 kThresholdStep * threshold));
+    }
+    threshold_ = kInf;
   }
 
   std::vector<Proof>& proofs() { return proofs_; }
   Summary& summary() { return summary_; }
   bool stopped() const { return stop_ != Termination::kOptimal; }
   Termination stop_reason() const { return stop_; }
-  double frontier_lb() const { return frontier_lb_; }
+  double frontier_lb() const { return std::max(frontier_lb_, proven_lb_); }
   bool overflow() const { return overflow_; }
 
  private:
@@ -151,7 +176,9 @@ class Searcher {
     return key;
   }
 
-  void Recurse() {
+  // `parent_f`: the parent's bound, which holds for every completion of the children too
+  // (pathmax).
+  void Recurse(double parent_f) {
     ++summary_.nodes_expanded;
     summary_.goal_literals_max =
         std::max(summary_.goal_literals_max, static_cast<int>(state_.goals().size()));
@@ -168,7 +195,7 @@ class Searcher {
     for (Choice& ch : choices) {
       ++summary_.nodes_generated;
       if (state_.Apply(o_, ch)) {
-        ch.f = exhaustive_ ? 0.0 : state_.LowerBound();
+        ch.f = exhaustive_ ? 0.0 : std::max(parent_f, state_.LowerBound());
         live.push_back(ch);
       }
       state_.Undo(mark);
@@ -186,8 +213,13 @@ class Searcher {
         summary_.nodes_pruned += static_cast<std::int64_t>(live.size() - i);
         return;  // sorted: every later child is cut too
       }
+      if (ch.f > threshold_ + o_.epsilon) {
+        next_threshold_ = std::min(next_threshold_, ch.f);
+        summary_.nodes_pruned += static_cast<std::int64_t>(live.size() - i);
+        return;
+      }
       const bool applied = state_.Apply(o_, ch);
-      if (applied) Recurse();
+      if (applied) Recurse(ch.f);
       state_.Undo(mark);
       if (stopped()) {
         frontier_lb_ = std::min(frontier_lb_, ch.f);
@@ -209,6 +241,9 @@ class Searcher {
   Summary summary_;
   Termination stop_ = Termination::kOptimal;
   double frontier_lb_ = kInf;
+  double proven_lb_ = 0.0;      // every proof costs at least this (completed IDA* iterations)
+  double threshold_ = kInf;     // current IDA* threshold
+  double next_threshold_ = kInf;  // least bound cut by the threshold in this iteration
   bool overflow_ = false;
 };
 

@@ -77,29 +77,82 @@ bool SameTerm(const CTerm& a, const CTerm& b) {
   return true;
 }
 
+// The key position of each predicate: the argument that rule bodies most often fill with a head
+// variable or a constant, so that literals created by backchaining on goals with different
+// constants there fall into disjoint classes.
+void ComputeKeys(Compiled& c) {
+  const auto pc = static_cast<std::size_t>(c.PredCount());
+  std::vector<std::vector<int>> votes(pc);
+  for (std::size_t p = 0; p < pc; ++p) votes[p].assign(static_cast<std::size_t>(c.pred_arity[p]), 0);
+  auto head_pos = [](const CRule& r, const CTerm& t) {
+    if (t.kind != Term::Kind::kVariable) return kNone;
+    for (std::size_t hp = 0; hp < r.head.args.size(); ++hp)
+      if (r.head.args[hp].kind == Term::Kind::kVariable && r.head.args[hp].var == t.var)
+        return static_cast<int>(hp);
+    return kNone;
+  };
+  for (const CRule& r : c.rules)
+    for (const CAnte& a : r.body) {
+      if (a.lit.pred == kNone) continue;
+      for (std::size_t i = 0; i < a.lit.args.size(); ++i)
+        if (a.lit.args[i].kind == Term::Kind::kConstant || head_pos(r, a.lit.args[i]) != kNone)
+          ++votes[static_cast<std::size_t>(a.lit.pred)][i];
+    }
+  c.canon_pos.assign(pc, kNone);
+  for (std::size_t p = 0; p < pc; ++p) {
+    int best = 0;
+    for (std::size_t i = 0; i < votes[p].size(); ++i)
+      if (votes[p][i] > best) {
+        best = votes[p][i];
+        c.canon_pos[p] = static_cast<int>(i);
+      }
+  }
+  for (CRule& r : c.rules) {
+    r.usable = true;
+    for (CAnte& a : r.body) {
+      if (a.lit.pred == kNone) continue;
+      const auto q = static_cast<std::size_t>(a.lit.pred);
+      if (a.mode == Mode::kProve && c.facts_by_pred[q].empty()) r.usable = false;
+      const int pos = c.canon_pos[q];
+      a.key = {};
+      if (pos == kNone) continue;
+      const CTerm& t = a.lit.args[static_cast<std::size_t>(pos)];
+      if (t.kind == Term::Kind::kConstant) {
+        a.key = {AnteKey::kConst, kNone, t.sym};
+      } else if (t.kind == Term::Kind::kCompound) {
+        a.key = {AnteKey::kNever, kNone, kNone};
+      } else {
+        const int hp = head_pos(r, t);
+        a.key = hp == kNone ? AnteKey{AnteKey::kFree, kNone, kNone} : AnteKey{AnteKey::kTied, hp, kNone};
+      }
+    }
+  }
+}
+
 void ComputeBoundTables(Compiled& c) {
+  ComputeKeys(c);
   const int p_count = c.PredCount();
   const int d1 = c.max_depth + 1;
   c.words = std::max(1, (p_count + 63) / 64);
   const auto w = static_cast<std::size_t>(c.words);
   c.reach.assign(static_cast<std::size_t>(p_count * d1), std::vector<std::uint64_t>(w, 0));
-  c.lbw.assign(static_cast<std::size_t>(p_count), std::vector<double>(
-                                                      static_cast<std::size_t>(d1), 1.0));
+  c.reach1 = c.reach;
   auto idx = [&](int p, int r) { return static_cast<std::size_t>(p * d1 + r); };
   for (int p = 0; p < p_count; ++p)
     c.reach[idx(p, 0)][static_cast<std::size_t>(p / 64)] |= std::uint64_t{1} << (p % 64);
   for (int r = 1; r < d1; ++r)
     for (int p = 0; p < p_count; ++p) {
-      std::vector<std::uint64_t>& set = c.reach[idx(p, r)];
-      set = c.reach[idx(p, 0)];
+      std::vector<std::uint64_t>& set1 = c.reach1[idx(p, r)];
       for (int ri : c.rules_by_pred[static_cast<std::size_t>(p)])
         for (const CAnte& a : c.rules[static_cast<std::size_t>(ri)].body) {
           if (a.lit.pred == kNone) continue;
           const auto& sub = c.reach[idx(a.lit.pred, r - 1)];
-          for (std::size_t k = 0; k < w; ++k) set[k] |= sub[k];
+          for (std::size_t k = 0; k < w; ++k) set1[k] |= sub[k];
         }
+      std::vector<std::uint64_t>& set = c.reach[idx(p, r)];
+      for (std::size_t k = 0; k < w; ++k) set[k] = c.reach[idx(p, 0)][k] | set1[k];
     }
-  // Leaves and the future-cost tables of the leaf bound (State::LowerBound).
+  // Leaves and the future-cost tables of the bounds (State::LowerBound).
   const double inf = std::numeric_limits<double>::infinity();
   const auto pc = static_cast<std::size_t>(p_count);
   c.leaf.assign(pc, 0);
@@ -113,60 +166,41 @@ void ComputeBoundTables(Compiled& c) {
       if (a.lit.pred != kNone && a.fixed_cost)
         c.fixed_min[static_cast<std::size_t>(a.lit.pred)] =
             std::min(c.fixed_min[static_cast<std::size_t>(a.lit.pred)], *a.fixed_cost);
+  c.direct.assign(pc, {});
+  for (const CRule& r : c.rules)
+    for (const CAnte& a : r.body)
+      if (a.lit.pred != kNone && !a.fixed_cost && a.mode == Mode::kAssume)
+        c.direct[static_cast<std::size_t>(r.head.pred)].push_back({a.lit.pred, a.weight, a.key});
+  for (auto& d : c.direct)
+    std::sort(d.begin(), d.end(), [](const Direct& a, const Direct& b) { return a.q < b.q; });
   c.mm.assign(pc * pc * static_cast<std::size_t>(d1), inf);
-  auto mm = [&](int q, int r) {
-    return c.mm.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(q * d1 + r)) * pc);
+  c.deep.assign(pc * pc * static_cast<std::size_t>(d1), inf);
+  auto row_of = [&](std::vector<double>& t, int q, int r) {
+    return t.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(q * d1 + r)) * pc);
   };
   for (int r = 1; r < d1; ++r)
     for (int q = 0; q < p_count; ++q) {
-      auto row = mm(q, r);
-      std::copy(mm(q, r - 1), mm(q, r - 1) + static_cast<std::ptrdiff_t>(pc), row);
+      auto row = row_of(c.mm, q, r);
+      auto deep = row_of(c.deep, q, r);
+      std::copy(row_of(c.mm, q, r - 1), row_of(c.mm, q, r - 1) + static_cast<std::ptrdiff_t>(pc),
+                row);
+      std::copy(row_of(c.deep, q, r - 1),
+                row_of(c.deep, q, r - 1) + static_cast<std::ptrdiff_t>(pc), deep);
       for (int ri : c.rules_by_pred[static_cast<std::size_t>(q)])
         for (const CAnte& a : c.rules[static_cast<std::size_t>(ri)].body) {
           const int b = a.lit.pred;
           if (b == kNone || a.fixed_cost || a.mode != Mode::kAssume) continue;
           row[b] = std::min(row[b], a.weight);
           if (r >= 2) {
-            auto sub = mm(b, r - 1);
-            for (std::size_t p = 0; p < pc; ++p)
-              row[static_cast<std::ptrdiff_t>(p)] =
-                  std::min(row[static_cast<std::ptrdiff_t>(p)],
-                           a.weight * sub[static_cast<std::ptrdiff_t>(p)]);
+            auto sub = row_of(c.mm, b, r - 1);
+            for (std::size_t p = 0; p < pc; ++p) {
+              const double v = a.weight * sub[static_cast<std::ptrdiff_t>(p)];
+              row[static_cast<std::ptrdiff_t>(p)] = std::min(row[static_cast<std::ptrdiff_t>(p)], v);
+              deep[static_cast<std::ptrdiff_t>(p)] =
+                  std::min(deep[static_cast<std::ptrdiff_t>(p)], v);
+            }
           }
         }
-    }
-  // How many places can produce a literal of each predicate: observations and body positions.
-  std::vector<int> producers(static_cast<std::size_t>(p_count), 0);
-  for (const CLit& o : c.obs)
-    if (o.pred != kNone) ++producers[static_cast<std::size_t>(o.pred)];
-  for (const CRule& r : c.rules)
-    for (const CAnte& a : r.body)
-      if (a.lit.pred != kNone) ++producers[static_cast<std::size_t>(a.lit.pred)];
-  auto has_fact = [&](int p) { return !c.facts_by_pred[static_cast<std::size_t>(p)].empty(); };
-  auto in_set = [&](const std::vector<std::uint64_t>& s, int p) {
-    return ((s[static_cast<std::size_t>(p / 64)] >> (p % 64)) & 1U) != 0;
-  };
-  // lbw[p][r]: lower bound on (cost paid in the subtree of a goal p) / (goal cost), valid when
-  // the goal cannot be factored with another literal. A body literal that some other place could
-  // also produce, or that lies on a cycle back to p, may factor and is bounded by 0.
-  for (int p = 0; p < p_count; ++p)
-    if (has_fact(p)) c.lbw[static_cast<std::size_t>(p)][0] = 0.0;
-  for (int r = 1; r < d1; ++r)
-    for (int p = 0; p < p_count; ++p) {
-      double best = has_fact(p) ? 0.0 : 1.0;
-      for (int ri : c.rules_by_pred[static_cast<std::size_t>(p)]) {
-        double sum = 0.0;
-        for (const CAnte& a : c.rules[static_cast<std::size_t>(ri)].body) {
-          const int q = a.lit.pred;
-          if (q == kNone || a.mode != Mode::kAssume || a.fixed_cost) continue;
-          if (has_fact(q) || producers[static_cast<std::size_t>(q)] >= 2 ||
-              in_set(c.reach[idx(q, r - 1)], p))
-            continue;
-          sum += a.weight * c.lbw[static_cast<std::size_t>(q)][static_cast<std::size_t>(r - 1)];
-        }
-        best = std::min(best, sum);
-      }
-      c.lbw[static_cast<std::size_t>(p)][static_cast<std::size_t>(r)] = best;
     }
 }
 
@@ -278,19 +312,6 @@ Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int ma
       cr.head = std::move(h);
       cr.body = body;
       cr.num_vars = static_cast<int>(vars.size());
-      for (const CAnte& a : cr.body) {
-        std::pair<int, int> key{kNone, kNone};
-        for (std::size_t bp = 0; bp < a.lit.args.size() && key.first == kNone; ++bp) {
-          if (a.lit.args[bp].kind != Term::Kind::kVariable) continue;
-          for (std::size_t hp = 0; hp < cr.head.args.size(); ++hp)
-            if (cr.head.args[hp].kind == Term::Kind::kVariable &&
-                cr.head.args[hp].var == a.lit.args[bp].var) {
-              key = {static_cast<int>(bp), static_cast<int>(hp)};
-              break;
-            }
-        }
-        cr.body_key.push_back(key);
-      }
       c.rules_by_pred[static_cast<std::size_t>(cr.head.pred)].push_back(
           static_cast<int>(c.rules.size()));
       c.rules.push_back(std::move(cr));

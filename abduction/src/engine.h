@@ -32,8 +32,23 @@ struct CLit {
   std::vector<CTerm> args;
 };
 
+/// How an antecedent fills the bound's key position of its predicate (Compiled::canon_pos).
+struct AnteKey {
+  enum Kind : std::uint8_t {
+    kUnkeyed,  // the predicate has no key position: one class holds all its literals
+    kTied,     // the key argument is the head variable at head position `hp`
+    kConst,    // the key argument is the constant `sym`
+    kFree,     // the key argument is an existential variable: any class
+    kNever,    // a compound term: never in a constant-keyed class
+  };
+  Kind kind = kUnkeyed;
+  int hp = kNone;
+  int sym = kNone;
+};
+
 struct CAnte {
   CLit lit;
+  AnteKey key;
   Mode mode = Mode::kAssume;
   double weight = 0.0;
   std::optional<double> fixed_cost;
@@ -44,9 +59,15 @@ struct CRule {
   CLit head;
   std::vector<CAnte> body;
   int num_vars = 0;
-  // For each antecedent: an argument position whose term is a head variable, and that head
-  // position (kNone when there is none); used by the class-share bound.
-  std::vector<std::pair<int, int>> body_key;
+  bool usable = true;  // every prove-mode antecedent has facts of its predicate
+};
+
+/// A one-step production q <- p: backchaining a goal p on some rule gives an antecedent q of cost
+/// w * (goal cost), whose key argument is described by `key`.
+struct Direct {
+  int q = kNone;
+  double w = 0.0;
+  AnteKey key;
 };
 
 /// The KB and one problem, interned: predicates are "name/arity" ids, symbols are ids.
@@ -69,7 +90,14 @@ struct Compiled {
   int max_depth = 0;
   int words = 1;                                     // bitset words per predicate set
   std::vector<std::vector<std::uint64_t>> reach;     // [pred*(D+1)+r] -> bitset of preds
-  std::vector<std::vector<double>> lbw;              // lower-bound multiplier
+  // reach1[pred*(D+1)+r]: predicates of the literals produced by 1..r backchaining steps.
+  std::vector<std::vector<std::uint64_t>> reach1;
+  // canon_pos[q]: the argument position that keys the classes of q (kNone: unkeyed).
+  std::vector<int> canon_pos;
+  // direct[p]: one-step productions from p (assume mode, weighted), sorted by q.
+  std::vector<std::vector<Direct>> direct;
+  // deep[(p*(D+1)+r)*P + q]: least multiplier over paths of 2..r steps from p to q.
+  std::vector<double> deep;
   // Predicates with neither rules nor facts: their literals can only be assumed or factored.
   std::vector<char> leaf;
   // mm[(q*(D+1)+r)*P + p]: least product of antecedent weights on a backchaining path of 1..r
@@ -169,13 +197,17 @@ class State {
   bool Unify(int a, int b);
   bool Equal(int a, int b) const;
   bool NeqHolds() const;
+  bool SameLiteral(const Goal& a, const Goal& b) const;
   bool UnifyGoalWith(const Goal& g, const CLit& lit, std::vector<int>& vars);
   bool UnifyGoals(const Goal& a, const Goal& b);
   bool Backchain(int gi, int rule);
   /// True when goal `gi` joining group `root` would make an explanation circular.
   bool CreatesCycle(int gi, int root) const;
-  /// Lower bound on what open goal j pays through its own fate (class shares; see LowerBound).
-  double ShareBound(int j, const std::vector<std::uint64_t>& twice) const;
+  /// Lower bound on what the open goals `clients` pay through their own fates: an LP dual of
+  /// the covering of their explanations by the classes of literals they would create.
+  double ClientsBound(const std::vector<int>& clients) const;
+  /// Cheapest cost at which a member of class (q, key constant k) could still be created.
+  double ClassCost(int q, int k) const;
   bool Unifiable(int a, int b) const;  // no constant clash between the two terms
   void Modify(int gi);  // records goals_[gi] before a change
   void SetPay(int root, double gmin, bool explained, int explainer);
@@ -197,7 +229,27 @@ class State {
   double g_ = 0.0;
   bool Decided(int i) const { return goals_[static_cast<std::size_t>(i)].fate != Fate::kOpen; }
   // Scratch buffers of LowerBound (no allocation per call).
-  mutable std::vector<std::uint64_t> scratch_once_, scratch_twice_, scratch_group_;
+  mutable std::vector<std::uint64_t> scratch_once_, scratch_group_;
+  mutable std::vector<int> scratch_count_, scratch_fcount_, scratch_clients_, scratch_users_,
+      scratch_tmp_, scratch_roots_;
+  struct DualClass {
+    int q, k;
+    double slack;
+  };
+  struct DualRule {
+    int first, n;  // class indices in scratch_rule_classes_
+    double cov;
+  };
+  struct DualClient {
+    int goal;
+    double cap, v;
+    int first_rule, n_rules;
+  };
+  mutable std::vector<DualClass> scratch_classes_;
+  mutable std::vector<int> scratch_rule_classes_;
+  mutable std::vector<DualRule> scratch_rules_;
+  mutable std::vector<DualClient> scratch_dual_;
+  mutable std::unordered_map<std::int64_t, int> scratch_class_ids_;
   mutable std::vector<double> scratch_future_;
   mutable std::vector<int> scratch_leaf_;
   mutable std::vector<std::pair<int, double>> scratch_buckets_;

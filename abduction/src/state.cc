@@ -115,6 +115,13 @@ bool State::Equal(int a, int b) const {
   return true;
 }
 
+bool State::SameLiteral(const Goal& a, const Goal& b) const {
+  if (a.pred != b.pred) return false;
+  for (int i = 0; i < a.n; ++i)
+    if (!Equal(lit_args_[U(a.first + i)], lit_args_[U(b.first + i)])) return false;
+  return true;
+}
+
 bool State::NeqHolds() const {
   for (const auto& [x, y] : neq_)
     if (Equal(x, y)) return false;
@@ -341,18 +348,24 @@ bool State::Apply(const AbductionOptions& o, const Choice& ch) {
 //      literal that could join (same constant or a variable there), capped by the cheapest
 //      literal of that predicate a remaining goal could still create (F_p).
 //  (b) groups of other predicates pay, unless a remaining goal could still join them.
-//  (c) remaining goals of other predicates that nothing can factor with pay at least
-//      cost × lbw (the cheapest unshared explanation).
+//  (c) remaining goals of other predicates: open assertions that nothing can join pay their
+//      cost; goals that can only be assumed or backchained pay what ClientsBound gives them.
 double State::LowerBound() const {
   const int d1 = c_.max_depth + 1;
   const std::size_t w = U(c_.words);
   const std::size_t pc = U(c_.PredCount());
   const double inf = std::numeric_limits<double>::infinity();
   scratch_once_.assign(w, 0);
-  scratch_twice_.assign(w, 0);
+  scratch_count_.assign(pc, 0);
+  scratch_fcount_.assign(pc, 0);
   scratch_future_.assign(pc, inf);
   auto bit = [](const std::vector<std::uint64_t>& s, int p) {
     return ((s[U(p / 64)] >> (p % 64)) & 1U) != 0;
+  };
+  auto count_bits = [](const std::vector<std::uint64_t>& s, std::vector<int>& count) {
+    for (std::size_t k = 0; k < s.size(); ++k)
+      for (std::uint64_t bits = s[k]; bits != 0; bits &= bits - 1)
+        ++count[k * 64 + static_cast<std::size_t>(__builtin_ctzll(bits))];
   };
   const int n = static_cast<int>(goals_.size());
   by_pred_start_.assign(pc + 1, 0);
@@ -368,11 +381,10 @@ double State::LowerBound() const {
     const Goal& g = goals_[U(j)];
     const int r = g.mode == Mode::kAssume ? std::max(0, c_.max_depth - g.depth) : 0;
     const auto& set = c_.reach[U(g.pred * d1 + r)];
-    for (std::size_t k = 0; k < w; ++k) {
-      scratch_twice_[k] |= scratch_once_[k] & set[k];
-      scratch_once_[k] |= set[k];
-    }
+    for (std::size_t k = 0; k < w; ++k) scratch_once_[k] |= set[k];
+    count_bits(set, scratch_count_);
     if (r >= 1) {
+      count_bits(c_.reach1[U(g.pred * d1 + r)], scratch_fcount_);
       const double* row = c_.mm.data() + U(g.pred * d1 + r) * pc;
       for (std::size_t p = 0; p < pc; ++p)
         if (row[p] < inf) scratch_future_[p] = std::min(scratch_future_[p], g.cost * row[p]);
@@ -387,24 +399,21 @@ double State::LowerBound() const {
     if (c_.leaf[U(r.pred)] && r.fate != Fate::kAsserted) continue;  // counted in (a)
     if (!r.explained && !bit(scratch_once_, r.pred)) lb += r.gmin;     // (b)
   }
+  scratch_clients_.clear();
   for (int j : agenda_) {  // (c)
     const Goal& g = goals_[U(j)];
     if (g.mode == Mode::kProve) continue;
     if (c_.leaf[U(g.pred)] && g.mode == Mode::kAssume) continue;
-    if (g.mode == Mode::kAssume && c_.facts_by_pred[U(g.pred)].empty()) {
-      lb += ShareBound(j, scratch_twice_);
+    const bool facts = !c_.facts_by_pred[U(g.pred)].empty();
+    if (g.mode == Mode::kAssume) {
+      if (!facts) scratch_clients_.push_back(j);
       continue;
     }
-    if (!c_.facts_by_pred[U(g.pred)].empty() || bit(scratch_group_, g.pred) ||
-        bit(scratch_twice_, g.pred))
-      continue;
-    if (g.mode == Mode::kAssert) {
-      lb += g.cost;
-      continue;
-    }
-    const int r = std::max(0, c_.max_depth - g.depth);
-    lb += g.cost * c_.lbw[U(g.pred)][U(r)];
+    // kAssert: joins an explained or asserted group, or pays.
+    if (facts || bit(scratch_group_, g.pred) || scratch_count_[U(g.pred)] >= 2) continue;
+    lb += g.cost;
   }
+  lb += ClientsBound(scratch_clients_);
   // (a): literals of leaf predicates, bucketed by predicate.
   scratch_leaf_.clear();
   for (int j = 0; j < n; ++j) {
@@ -420,8 +429,43 @@ double State::LowerBound() const {
     while (e < scratch_leaf_.size() && goals_[U(scratch_leaf_[e])].pred == pred) ++e;
     const double future = std::min(scratch_future_[U(pred)], c_.fixed_min[U(pred)]);
     double all_min = future;
-    for (std::size_t k = s; k < e; ++k) all_min = std::min(all_min, goals_[U(scratch_leaf_[k])].cost);
-    double best = all_min;  // at least one group
+    double open_min = future;
+    for (std::size_t k = s; k < e; ++k) {
+      const Goal& g = goals_[U(scratch_leaf_[k])];
+      all_min = std::min(all_min, g.cost);
+      if (g.fate == Fate::kOpen) open_min = std::min(open_min, g.cost);
+    }
+    // Canonical proofs: two assumed groups of one leaf predicate with equal literals are
+    // dominated by the proof that joins them (it pays the minimum of the two and, leaves having
+    // no antecedents, cannot close a cycle), so the state is cut. Every other assumed group stays
+    // apart to the end and pays at least the cheapest literal that could still join it.
+    double groups = 0.0;
+    bool orphan = false;  // an open literal that can join no current group
+    scratch_roots_.clear();
+    for (std::size_t k = s; k < e; ++k) {
+      const int i = scratch_leaf_[k];
+      const Goal& g = goals_[U(i)];
+      if (g.fate != Fate::kAssumed || g.group != i) continue;
+      for (int other : scratch_roots_)
+        if (SameLiteral(goals_[U(other)], g)) return inf;
+      scratch_roots_.push_back(i);
+      groups += std::min(g.gmin, open_min);
+    }
+    for (std::size_t k = s; k < e && !orphan; ++k) {
+      const Goal& g = goals_[U(scratch_leaf_[k])];
+      if (g.fate != Fate::kOpen) continue;
+      bool joinable = false;
+      for (int root : scratch_roots_) {
+        const Goal& rg = goals_[U(root)];
+        bool ok = true;
+        for (int a = 0; a < g.n && ok; ++a)
+          ok = Unifiable(lit_args_[U(g.first + a)], lit_args_[U(rg.first + a)]);
+        joinable = joinable || ok;
+      }
+      orphan = !joinable;
+    }
+    if (orphan) groups += open_min;
+    double best = std::max(all_min, groups);  // at least one group
     const int arity = c_.pred_arity[U(pred)];
     for (int pos = 0; pos < arity; ++pos) {
       scratch_buckets_.clear();
@@ -462,96 +506,202 @@ bool State::Unifiable(int a, int b) const {
   return true;
 }
 
-// Class-share bound for an open goal g of a predicate with rules (no facts). Its fate is one of:
-//  - assume: pays g.cost, unless another literal could factor with it (then 0);
-//  - join an earlier group: 0;
-//  - backchain on rule R: each antecedent of a leaf predicate whose argument `pos` is bound to a
-//    constant k of g lands in the class (pred, pos, k). A class with no current literal that
-//    could join it will pay at least the cheapest cost any producer could give it; the m goals
-//    that could produce it share that payment, so each is charged 1/m of it (sum <= the pay).
-// The bound is the minimum over the fates (Hobbs et al. 1993 cost semantics; admissible).
-double State::ShareBound(int j, const std::vector<std::uint64_t>& twice) const {
-  const Goal& g = goals_[U(j)];
+// Cheapest cost of a literal that could still be created in class (q, k): k is the constant at
+// q's key position, or kNone for the one class of an unkeyed predicate. Members come from
+// backchaining the open goals (one step, when the key argument can be k; or two and more steps,
+// whatever their arguments) or from antecedents with a fixed cost.
+double State::ClassCost(int q, int k) const {
   const int d1 = c_.max_depth + 1;
   const std::size_t pc = U(c_.PredCount());
-  auto bit = [](const std::vector<std::uint64_t>& s, int p) {
-    return ((s[U(p / 64)] >> (p % 64)) & 1U) != 0;
-  };
-  // assume / join
-  bool sharable = bit(twice, g.pred);
-  for (int bi = by_pred_start_[U(g.pred)]; bi < by_pred_start_[U(g.pred) + 1] && !sharable; ++bi) {
-    const int i = by_pred_items_[U(bi)];
-    if (i == j) continue;
+  double f = c_.fixed_min[U(q)];
+  for (int i : agenda_) {
     const Goal& o = goals_[U(i)];
-    if (o.mode == Mode::kProve) continue;
-    bool ok = true;
-    for (int a = 0; a < g.n && ok; ++a)
-      ok = Unifiable(lit_args_[U(g.first + a)], lit_args_[U(o.first + a)]);
-    sharable = ok;
-  }
-  double best = sharable ? 0.0 : g.cost;
-  if (best == 0.0 || g.depth >= c_.max_depth) return best;
-  for (int ri : c_.rules_by_pred[U(g.pred)]) {
-    const CRule& rule = c_.rules[U(ri)];
-    // The head must be unifiable with g (constants of the head against g's).
-    bool head_ok = true;
-    for (int a = 0; a < g.n && head_ok; ++a) {
-      const CTerm& h = rule.head.args[U(a)];
-      if (h.kind != Term::Kind::kConstant) continue;
-      const int t = Find(lit_args_[U(g.first + a)]);
-      head_ok = cells_[U(t)].kind != Term::Kind::kConstant || cells_[U(t)].sym == h.sym;
-    }
-    if (!head_ok) continue;
-    double sum = 0.0;
-    for (std::size_t b = 0; b < rule.body.size(); ++b) {
-      const CAnte& ante = rule.body[b];
-      const int q = ante.lit.pred;
-      if (q == kNone || !c_.leaf[U(q)] || ante.mode != Mode::kAssume || ante.fixed_cost) continue;
-      // The class is (q, pos, k) when the antecedent's argument pos is bound to g's constant k,
-      // otherwise every literal of q (one group at least).
-      const auto [pos, hp] = rule.body_key[b];
-      int k = kNone;
-      if (pos != kNone) {
-        const int kc = Find(lit_args_[U(g.first + hp)]);
-        if (cells_[U(kc)].kind == Term::Kind::kConstant) k = cells_[U(kc)].sym;
-      }
-      // A current literal of q that could be in the class: then the class is counted in (a).
-      bool current = false;
-      for (int bi = by_pred_start_[U(q)]; bi < by_pred_start_[U(q) + 1] && !current; ++bi) {
-        const Goal& o = goals_[U(by_pred_items_[U(bi)])];
-        if (k == kNone) {
-          current = true;
+    if (o.mode != Mode::kAssume) continue;
+    const int r = c_.max_depth - o.depth;
+    if (r < 1) continue;
+    const std::vector<Direct>& d = c_.direct[U(o.pred)];
+    auto it = std::lower_bound(d.begin(), d.end(), q,
+                               [](const Direct& e, int v) { return e.q < v; });
+    for (; it != d.end() && it->q == q; ++it) {
+      bool ok = true;
+      switch (it->key.kind) {
+        case AnteKey::kUnkeyed:
+        case AnteKey::kFree: break;
+        case AnteKey::kConst: ok = k == kNone || it->key.sym == k; break;
+        case AnteKey::kNever: ok = k == kNone; break;
+        case AnteKey::kTied: {
+          const Cell& cell = cells_[U(Find(lit_args_[U(o.first + it->key.hp)]))];
+          ok = k == kNone || cell.kind == Term::Kind::kVariable ||
+               (cell.kind == Term::Kind::kConstant && cell.sym == k);
           break;
         }
-        const Cell& cell = cells_[U(Find(lit_args_[U(o.first + pos)]))];
-        current = cell.kind != Term::Kind::kConstant || cell.sym == k;
       }
-      if (current) continue;
-      // Producers: open goals that can reach q (and, for a keyed class, mention k or a variable).
-      int m = 0;
-      double cheapest = std::numeric_limits<double>::infinity();
-      for (int i : agenda_) {
-        const Goal& o = goals_[U(i)];
-        if (o.mode != Mode::kAssume) continue;
-        const int r = std::max(0, c_.max_depth - o.depth);
-        if (r < 1) continue;
-        const double mult = c_.mm[U(o.pred * d1 + r) * pc + U(q)];
-        if (!(mult < std::numeric_limits<double>::infinity())) continue;
-        bool mentions = k == kNone;
-        for (int a = 0; a < o.n && !mentions; ++a) {
-          const Cell& cell = cells_[U(Find(lit_args_[U(o.first + a)]))];
-          mentions = cell.kind != Term::Kind::kConstant || cell.sym == k;
-        }
-        if (!mentions) continue;
-        ++m;
-        cheapest = std::min(cheapest, o.cost * mult);
-      }
-      if (m > 0) sum += cheapest / m;
+      if (ok) f = std::min(f, o.cost * it->w);
     }
-    best = std::min(best, sum);
-    if (best == 0.0) break;
+    if (r >= 2) f = std::min(f, o.cost * c_.deep[U(o.pred * d1 + r) * pc + U(q)]);
   }
-  return best;
+  return f;
+}
+
+// Lower bound on what the open goals `clients` (assume mode, predicates with rules and no facts)
+// pay through their own fates. Each client either is assumed (pays its cost, unless another
+// literal could factor with it: then 0), or backchains on a usable rule, which creates a literal
+// in the class of each leaf antecedent; a class without a current literal that could join it pays
+// at least ClassCost once, however many clients create literals in it. Classes of one predicate
+// are disjoint (they differ in the constant at its key position). This is a covering LP
+//   min sum_F f_F y_F + sum_j a_j z_j  s.t.  z_j + sum_R x_jR >= 1,  sum_{R ∋ F} x_jR <= y_F,
+// whose dual  max sum_j v_j  s.t.  v_j <= a_j,  v_j <= sum_{F in R} w_jF for every rule R of j,
+// sum_j w_jF <= f_F,  w >= 0  is raised greedily (dual ascent, Erlenkotter 1978): every feasible
+// dual value is a lower bound.
+double State::ClientsBound(const std::vector<int>& clients) const {
+  const int d1 = c_.max_depth + 1;
+  scratch_classes_.clear();
+  scratch_class_ids_.clear();
+  scratch_rule_classes_.clear();
+  scratch_rules_.clear();
+  scratch_dual_.clear();
+  const auto nsym = static_cast<std::int64_t>(c_.symbols.size()) + 1;
+  auto class_of = [&](int q, int k) {
+    const std::int64_t key = static_cast<std::int64_t>(q) * nsym + (k + 1);
+    auto [it, inserted] = scratch_class_ids_.emplace(key, kNone);
+    if (!inserted) return it->second;
+    // A current literal of q that could be in the class: the class is counted in (a).
+    const int pos = c_.canon_pos[U(q)];
+    for (int bi = by_pred_start_[U(q)]; bi < by_pred_start_[U(q) + 1]; ++bi) {
+      if (k == kNone) return kNone;
+      const Goal& o = goals_[U(by_pred_items_[U(bi)])];
+      const Cell& cell = cells_[U(Find(lit_args_[U(o.first + pos)]))];
+      if (cell.kind == Term::Kind::kVariable || (cell.kind == Term::Kind::kConstant && cell.sym == k))
+        return kNone;
+    }
+    it->second = static_cast<int>(scratch_classes_.size());
+    scratch_classes_.push_back({q, k, ClassCost(q, k)});
+    return it->second;
+  };
+  for (int j : clients) {
+    const Goal& g = goals_[U(j)];
+    const int r = std::max(0, c_.max_depth - g.depth);
+    // Another literal could factor with g: assuming it may cost nothing.
+    const bool own = r >= 1 && ((c_.reach1[U(g.pred * d1 + r)][U(g.pred / 64)] >> (g.pred % 64)) & 1U);
+    bool sharable = scratch_fcount_[U(g.pred)] - (own ? 1 : 0) > 0;
+    for (int bi = by_pred_start_[U(g.pred)]; bi < by_pred_start_[U(g.pred) + 1] && !sharable; ++bi) {
+      const int i = by_pred_items_[U(bi)];
+      if (i == j) continue;
+      const Goal& o = goals_[U(i)];
+      if (o.mode == Mode::kProve) continue;
+      bool ok = true;
+      for (int a = 0; a < g.n && ok; ++a)
+        ok = Unifiable(lit_args_[U(g.first + a)], lit_args_[U(o.first + a)]);
+      sharable = ok;
+    }
+    if (sharable) continue;
+    DualClient client{j, g.cost, 0.0, static_cast<int>(scratch_rules_.size()), 0};
+    bool free_rule = false;
+    if (r >= 1) {
+      for (int ri : c_.rules_by_pred[U(g.pred)]) {
+        const CRule& rule = c_.rules[U(ri)];
+        if (!rule.usable) continue;
+        bool head_ok = true;  // head constants against g's
+        for (int a = 0; a < g.n && head_ok; ++a) {
+          const CTerm& h = rule.head.args[U(a)];
+          if (h.kind != Term::Kind::kConstant) continue;
+          const Cell& cell = cells_[U(Find(lit_args_[U(g.first + a)]))];
+          head_ok = cell.kind == Term::Kind::kVariable ||
+                    (cell.kind == Term::Kind::kConstant && cell.sym == h.sym);
+        }
+        if (!head_ok) continue;
+        DualRule dr{static_cast<int>(scratch_rule_classes_.size()), 0, 0.0};
+        for (const CAnte& ante : rule.body) {
+          const int q = ante.lit.pred;
+          if (q == kNone || !c_.leaf[U(q)] || ante.mode != Mode::kAssume || ante.fixed_cost) continue;
+          int k = kNone;
+          switch (ante.key.kind) {
+            case AnteKey::kUnkeyed: break;
+            case AnteKey::kConst: k = ante.key.sym; break;
+            case AnteKey::kFree:
+            case AnteKey::kNever: continue;
+            case AnteKey::kTied: {
+              const Cell& cell = cells_[U(Find(lit_args_[U(g.first + ante.key.hp)]))];
+              if (cell.kind != Term::Kind::kConstant) continue;
+              k = cell.sym;
+              break;
+            }
+          }
+          const int cls = class_of(q, k);
+          if (cls == kNone) continue;
+          bool dup = false;
+          for (int x = dr.first; x < dr.first + dr.n && !dup; ++x) dup = scratch_rule_classes_[U(x)] == cls;
+          if (dup) continue;
+          scratch_rule_classes_.push_back(cls);
+          ++dr.n;
+        }
+        if (dr.n == 0) {
+          free_rule = true;
+          break;
+        }
+        scratch_rules_.push_back(dr);
+        ++client.n_rules;
+      }
+    }
+    if (free_rule) {  // a rule whose literals may all be paid by others: no bound
+      scratch_rules_.resize(U(client.first_rule));
+      continue;
+    }
+    scratch_dual_.push_back(client);
+  }
+  // Each rule takes from its least shared classes first, so the classes that many clients could
+  // use keep their slack for the clients that need them.
+  scratch_users_.assign(scratch_classes_.size(), 0);
+  for (const DualClient& cl : scratch_dual_) {
+    if (cl.n_rules == 0) continue;
+    const int first = scratch_rules_[U(cl.first_rule)].first;
+    const DualRule& last = scratch_rules_[U(cl.first_rule + cl.n_rules - 1)];
+    scratch_tmp_.assign(scratch_rule_classes_.begin() + first,
+                        scratch_rule_classes_.begin() + last.first + last.n);
+    std::sort(scratch_tmp_.begin(), scratch_tmp_.end());
+    scratch_tmp_.erase(std::unique(scratch_tmp_.begin(), scratch_tmp_.end()), scratch_tmp_.end());
+    for (int cls : scratch_tmp_) ++scratch_users_[U(cls)];
+  }
+  for (const DualRule& dr : scratch_rules_)
+    std::sort(scratch_rule_classes_.begin() + dr.first, scratch_rule_classes_.begin() + dr.first + dr.n,
+              [&](int a, int b) { return scratch_users_[U(a)] < scratch_users_[U(b)]; });
+  // Dual ascent: a few fair rounds (each client raises by at most a quarter of its cap), then a
+  // last round in which every client takes what is left.
+  constexpr int kRounds = 4;
+  double total = 0.0;
+  for (int round = 0; round <= kRounds; ++round) {
+    for (DualClient& cl : scratch_dual_) {
+      double want = cl.cap - cl.v;
+      if (round < kRounds) want = std::min(want, cl.cap / kRounds);
+      if (want <= 0.0) continue;
+      const auto rules_begin = scratch_rules_.begin() + cl.first_rule;
+      const auto rules_end = rules_begin + cl.n_rules;
+      double delta = want;
+      for (auto rr = rules_begin; rr != rules_end; ++rr) {
+        double avail = rr->cov - cl.v;
+        for (int x = rr->first; x < rr->first + rr->n; ++x)
+          avail += scratch_classes_[U(scratch_rule_classes_[U(x)])].slack;
+        delta = std::min(delta, avail);
+      }
+      if (delta <= 0.0) continue;
+      const double target = cl.v + delta;
+      for (auto rr = rules_begin; rr != rules_end; ++rr) {
+        for (int x = rr->first; x < rr->first + rr->n && rr->cov < target; ++x) {
+          const int cls = scratch_rule_classes_[U(x)];
+          double& slack = scratch_classes_[U(cls)].slack;
+          const double take = std::min(slack, target - rr->cov);
+          if (take <= 0.0) continue;
+          slack -= take;
+          for (auto r2 = rules_begin; r2 != rules_end; ++r2)
+            for (int y = r2->first; y < r2->first + r2->n; ++y)
+              if (scratch_rule_classes_[U(y)] == cls) r2->cov += take;
+        }
+      }
+      cl.v = target;
+    }
+  }
+  for (const DualClient& cl : scratch_dual_) total += cl.v;
+  return total;
 }
 
 bool State::GroundEquals(int cell, const CTerm& t) const {

@@ -5,6 +5,7 @@
 
 #include "curio/abduction/abduce.h"
 #include "curio/abduction/format.h"
+#include "curio/abduction/synthetic.h"
 #include "curio/core/rng.h"
 #include "test_util.h"
 
@@ -175,6 +176,24 @@ std::string RandomKb(Rng& rng, int n_rules, int n_obs) {
   return kb;
 }
 
+bool IsCanonical(const KnowledgeBase& kb, const Problem& problem, const Proof& p) {
+  auto leaf = [&](const std::string& pred) {
+    for (const Rule& r : kb.rules)
+      for (const Literal& h : r.head)
+        if (h.predicate == pred) return false;
+    for (const Literal& f : kb.facts)
+      if (f.predicate == pred) return false;
+    for (const Literal& f : problem.facts)
+      if (f.predicate == pred) return false;
+    return true;
+  };
+  for (std::size_t i = 0; i < p.assumed.size(); ++i)
+    for (std::size_t j = i + 1; j < p.assumed.size(); ++j)
+      if (p.assumed[i].literal == p.assumed[j].literal && leaf(p.assumed[i].literal.predicate))
+        return false;
+  return true;
+}
+
 TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
   Rng rng(20261213);
   int compared = 0;
@@ -194,13 +213,20 @@ TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
     ASSERT_EQ(all->empty(), r->proofs.empty()) << text;
     if (all->empty()) continue;
     ASSERT_TRUE(r->summary.proven_optimal);
+    // The bound is admissible: never above the true optimum.
+    EXPECT_LE(r->summary.root_lower_bound, all->front().cost + 1e-9) << "trial " << trial << "\n"
+                                                                     << text;
     EXPECT_NEAR(r->proofs[0].cost, all->front().cost, 1e-9)
         << "trial " << trial << " depth " << depth << "\n" << text;
     // k-best: sorted, each a real proof cost, and the i-th no dearer than the i-th distinct
     // enumerated cost (distinct costs are distinct explanations).
+    // k-best ranges over canonical proofs: no two assumed groups of a leaf predicate (no rules,
+    // no facts) with equal literals, since joining them is never dearer.
     std::vector<double> distinct;
     for (const Proof& p : *all)
-      if (distinct.empty() || p.cost > distinct.back() + 1e-9) distinct.push_back(p.cost);
+      if (IsCanonical(d->kb, d->problems[0], p) &&
+          (distinct.empty() || p.cost > distinct.back() + 1e-9))
+        distinct.push_back(p.cost);
     for (std::size_t i = 0; i < r->proofs.size(); ++i) {
       if (i > 0) {
         EXPECT_LE(r->proofs[i - 1].cost, r->proofs[i].cost + 1e-12);
@@ -215,6 +241,44 @@ TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
     ++compared;
   }
   EXPECT_GT(compared, 100);
+}
+
+// Small plan-recognition KBs (the structure of the benchmark: shared plan literals, steps and
+// roles keyed by the observed entities, sub-plans) at depths 1-3: the bound at the root never
+// exceeds the optimum and the search finds the enumerated least cost.
+TEST(abduction_Oracle, PlanRecognitionBoundIsAdmissibleAndSearchIsExact) {
+  int compared = 0;
+  for (std::uint64_t seed = 1; seed <= 16; ++seed) {
+    PlanKbOptions po;
+    po.top_plans = 2;
+    po.sub_plans = 1;
+    po.action_types = 3;
+    po.relation_types = 2;
+    po.object_types = 2;
+    po.min_observations = 2;
+    po.max_observations = 4;
+    po.variable_entities = seed % 4 == 0;
+    po.seed = seed;
+    Result<PlanRecognitionSet> set = GeneratePlanRecognition(po, 2);
+    ASSERT_TRUE(set.ok()) << set.error();
+    for (const Problem& p : set->problems)
+      for (int depth = 1; depth <= 3; ++depth) {
+        AbductionOptions o;
+        o.max_depth = depth;
+        o.time_limit_s = 0.0;
+        Result<std::vector<Proof>> all = EnumerateAllProofs(o, set->kb, p, 30'000);
+        if (!all.ok() || all->empty()) continue;
+        Result<AbductionResult> r = Abduce(o, set->kb, p);
+        ASSERT_TRUE(r.ok()) << r.error();
+        ASSERT_TRUE(r->summary.proven_optimal);
+        EXPECT_LE(r->summary.root_lower_bound, all->front().cost + 1e-9)
+            << "seed " << seed << " " << p.name << " depth " << depth;
+        EXPECT_NEAR(r->proofs[0].cost, all->front().cost, 1e-9)
+            << "seed " << seed << " " << p.name << " depth " << depth;
+        ++compared;
+      }
+  }
+  EXPECT_GT(compared, 60);
 }
 
 }  // namespace

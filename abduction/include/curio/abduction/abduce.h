@@ -81,6 +81,7 @@ struct Summary {
   bool proven_optimal = false;     // the first proof is least-cost (and the k are the k best)
   bool usable = false;             // at least one proof returned
   double lower_bound = 0.0;        // admissible bound on the optimum when the search stopped
+  double root_lower_bound = 0.0;   // the admissible bound of the empty partial proof
   std::int64_t nodes_expanded = 0;
   std::int64_t nodes_generated = 0;
   std::int64_t nodes_pruned = 0;   // dropped by the bound or as duplicates
@@ -100,6 +101,8 @@ struct AbductionResult {
 /// backchained on a rule, giving antecedents of cost w_i * c). Unification uses union-find over
 /// terms with an occurs check and respects the inequalities. Errors: invalid options or KB.
 /// "No proof" is not an error: Summary::termination == kNoProof and proofs is empty.
+/// Proofs are canonical: two assumed groups of a leaf predicate (no rules, no facts) never hold
+/// equal literals, since the proof that joins them is no dearer; k-best ranges over those.
 Result<AbductionResult> Abduce(const AbductionOptions& options, const KnowledgeBase& kb,
                                const Problem& problem);
 
