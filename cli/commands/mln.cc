@@ -205,6 +205,7 @@ Status RunLearn(Context& ctx, MlnArgs& a) {
   auto& j = ctx.results()["learning"];
   j["method"] = a.learning.method == LearningMethod::kPseudoLikelihood ? "pll" : "discriminative";
   j["iterations"] = r.iterations;
+  j["rounds"] = r.rounds;
   j["objective"] = r.objective;
   j["initial_objective"] = r.initial_objective;
   j["converged"] = r.converged;
@@ -247,7 +248,9 @@ void Register_mln(CLI::App& app, CommandRegistry& registry) {
                     "objective", "method");
   registry.Bind(l, "--prior-stddev", learn->learning.prior_stddev, "Gaussian prior standard deviation (<= 0: none)", "prior_stddev");
   registry.Bind(l, "--max-iterations", learn->learning.max_iterations, "L-BFGS iterations", "max_iterations");
-  registry.Bind(l, "--samples", learn->learning.inference.samples, "MC-SAT samples per gradient (discriminative, large components)", "samples");
+  registry.Bind(l, "--samples", learn->learning.inference.samples, "MC-SAT samples per round (discriminative, large components)", "samples");
+  registry.Bind(l, "--exact-max-atoms", learn->learning.inference.exact_max_atoms, "largest component whose expected counts are exact (discriminative)", "exact_max_atoms");
+  registry.Bind(l, "--rounds", learn->learning.max_outer_iterations, "most sampling rounds (discriminative, large components)", "max_outer_iterations");
 }
 
 }  // namespace curio::cli

@@ -868,6 +868,38 @@ Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& option
   return out;
 }
 
+Status SampleWorlds(const GroundNetwork& net, const InferenceOptions& options,
+                    const std::function<void(const std::vector<std::int8_t>&)>& visit) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  std::vector<std::int8_t> values = net.atom_value;
+  CURIO_ASSIGN_OR_RETURN(std::vector<Problem> comps, internal::Decompose(net, values, nullptr, nullptr));
+  double bytes = 0.0;
+  for (const Problem& p : comps) bytes += static_cast<double>(p.n) * options.samples * options.chains;
+  if (bytes > 1.0e9)
+    return ResourceExhausted(fmt::format("SampleWorlds would keep {:.3g} sampled values (limit 1e9); "
+                                         "use fewer samples or chains", bytes));
+  const Method m = options.method == Method::kGibbs ? Method::kGibbs : Method::kMcSat;
+  Rng root(options.seed);
+  std::vector<std::vector<ChainOut>> runs(comps.size());
+  for (std::size_t ci = 0; ci < comps.size(); ++ci)
+    for (int k = 0; k < options.chains; ++k) {
+      CURIO_ASSIGN_OR_RETURN(ChainOut r, RunChain(comps[ci], options, m, root.Stream(ci * 1000003ULL + static_cast<std::uint64_t>(k)),
+                                                  nullptr, true, false));
+      runs[ci].push_back(std::move(r));
+    }
+  for (std::int8_t& v : values) v = v > 0 ? 1 : 0;  // unknown atoms outside every component: false
+  for (int k = 0; k < options.chains; ++k)
+    for (int s = 0; s < options.samples; ++s) {
+      for (std::size_t ci = 0; ci < comps.size(); ++ci) {
+        const Problem& p = comps[ci];
+        const std::uint8_t* row = runs[ci][static_cast<std::size_t>(k)].trace.data() + static_cast<std::size_t>(s) * static_cast<std::size_t>(p.n);
+        for (int a = 0; a < p.n; ++a) values[static_cast<std::size_t>(p.global[static_cast<std::size_t>(a)])] = static_cast<std::int8_t>(row[a]);
+      }
+      visit(values);
+    }
+  return Status::Ok();
+}
+
 // ---- MAP ----------------------------------------------------------------------------------
 namespace {
 // MaxWalkSAT with block-aware moves; cost = sum of violated soft weights (|w|) + hard_w * #hard.

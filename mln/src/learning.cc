@@ -3,7 +3,14 @@
 //  * PLL (Richardson & Domingos 2006, eq. 5-6): sum over atoms (or exactly-one blocks, as one
 //    categorical variable) of log P(x_l | MB(x_l)); gradient n_i(x) - E_{x_l}[n_i].
 //  * Discriminative CLL (Singla & Domingos 2005, eq. 2): log P(y | e) with gradient
-//    n_i(x, y) - E_w[n_i(x, y)], expectations and log Z by exact enumeration per component.
+//    n_i(x, y) - E_w[n_i(x, y)]. Components of at most inference.exact_max_atoms free atoms:
+//    expectations and log Z by exact enumeration. Larger components: Monte Carlo maximum
+//    likelihood (Geyer & Thompson 1992) — MC-SAT samples y_s at the current weights w0 turn
+//    log Z(w) - log Z(w0) into log mean_s exp((w - w0) . n(y_s)), a smooth convex surrogate whose
+//    gradient at w0 is the sampled expected count; L-BFGS minimises it (with a proximal term
+//    |w - w0|^2 / 2 and a step cut while the importance weights' ESS < S/4), then the chain is
+//    re-run at the new weights, until the weights move less than outer_tolerance. The fixed point
+//    is the CLL optimum up to Monte Carlo error.
 // Objective = -(log-likelihood) + sum_i (w_i - mu)^2 / (2 sigma^2).
 #include "curio/mln/learning.h"
 
@@ -12,9 +19,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <memory>
 
 #include "curio/core/timer.h"
+#include "problem.h"
 
 namespace curio::mln {
 
@@ -25,6 +34,10 @@ Status LearningOptions::Validate() const {
   if (!std::isfinite(prior_stddev)) return InvalidArgument("LearningOptions::prior_stddev must be finite");
   if (!(gradient_tolerance > 0.0))
     return InvalidArgument(fmt::format("LearningOptions::gradient_tolerance = {}; must be > 0", gradient_tolerance));
+  if (max_outer_iterations < 1)
+    return InvalidArgument(fmt::format("LearningOptions::max_outer_iterations = {}; must be >= 1", max_outer_iterations));
+  if (!(outer_tolerance > 0.0))
+    return InvalidArgument(fmt::format("LearningOptions::outer_tolerance = {}; must be > 0", outer_tolerance));
   CURIO_RETURN_IF_ERROR(inference.Validate());
   return grounding.Validate();
 }
@@ -40,9 +53,61 @@ struct Objective {
   std::vector<std::vector<int>> atom_clauses;
   std::vector<int> atom_block;
   // discriminative
-  GroundNetwork* work = nullptr;  // copy with query atoms unknown
+  GroundNetwork* work = nullptr;  // copy with the query atoms of exact components unknown
   InferenceOptions inference;
   mutable Status error;
+  // discriminative, sampled components: features n(y_s) of the samples drawn at theta0, the
+  // observed features, and the proximal weight.
+  std::vector<std::vector<double>> sample_features;
+  std::vector<double> observed_features;
+  std::vector<double> theta0;
+  double proximal = 1.0;
+
+  // -(log-likelihood) surrogate of the sampled components (constant terms dropped).
+  double NegSampled(const double* theta, double* grad) const {
+    const std::size_t np = theta0.size();
+    const std::size_t ns = sample_features.size();
+    if (ns == 0) return 0.0;
+    std::vector<double> logw(ns);
+    double mx = -std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < ns; ++s) {
+      double v = 0;
+      for (std::size_t i = 0; i < np; ++i) v += (theta[i] - theta0[i]) * sample_features[s][i];
+      logw[s] = v;
+      mx = std::max(mx, v);
+    }
+    double z = 0;
+    for (double& v : logw) z += (v = std::exp(v - mx));
+    double f = mx + std::log(z / static_cast<double>(ns));
+    for (std::size_t i = 0; i < np; ++i) {
+      f -= (theta[i] - theta0[i]) * observed_features[i];
+      const double d = theta[i] - theta0[i];
+      f += proximal * d * d / 2.0;
+      if (!grad) continue;
+      double e = 0;
+      for (std::size_t s = 0; s < ns; ++s) e += logw[s] * sample_features[s][i];
+      grad[i] += e / z - observed_features[i] + proximal * d;
+    }
+    return f;
+  }
+  // Effective sample size of the importance weights exp((theta - theta0) . n(y_s)).
+  double ImportanceEss(const std::vector<double>& theta) const {
+    std::vector<double> logw(sample_features.size());
+    double mx = -std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < logw.size(); ++s) {
+      double v = 0;
+      for (std::size_t i = 0; i < theta0.size(); ++i) v += (theta[i] - theta0[i]) * sample_features[s][i];
+      logw[s] = v;
+      mx = std::max(mx, v);
+    }
+    double sum = 0, sumsq = 0;
+    for (double v : logw) {
+      const double w = std::exp(v - mx);
+      sum += w;
+      sumsq += w * w;
+    }
+    return sumsq > 0 ? sum * sum / sumsq : 0.0;
+  }
 
   bool Sat(int c, int changed_a = -1, int changed_v = -1, int changed_b = -1, int changed_bv = -1) const {
     for (int k = net->clause_start[static_cast<std::size_t>(c)]; k < net->clause_start[static_cast<std::size_t>(c) + 1]; ++k) {
@@ -139,6 +204,8 @@ struct Objective {
   }
 
   bool NegCll(const double* theta, double* grad, double* f) const {
+    *f = NegSampled(theta, grad);
+    if (!work) return true;
     for (std::size_t i = 0; i < work->parameters.size(); ++i) work->parameters[i] = theta[i];
     work->ApplyParameters();
     InferenceOptions o = inference;
@@ -156,7 +223,7 @@ struct Objective {
       if (s) numer += Weight(c, theta);
       if (grad) AddClauseGrad(c, -((s ? 1.0 : 0.0) - m->clause_probability[static_cast<std::size_t>(c)]), grad);
     }
-    *f = -(numer - m->log_partition);
+    *f += -(numer - m->log_partition);
     return true;
   }
 };
@@ -220,12 +287,48 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
   obj.atom_block.assign(static_cast<std::size_t>(net.num_atoms()), -1);
   for (std::size_t b = 0; b < net.blocks.size(); ++b)
     for (int a : net.blocks[b]) obj.atom_block[static_cast<std::size_t>(a)] = static_cast<int>(b);
-  GroundNetwork work;
+  // Discriminative: the conditional model splits into components; the small ones are solved
+  // exactly in `work` (with the atoms of the others fixed at their training values), the large
+  // ones are sampled in `sampled` (with the atoms of the small ones fixed).
+  GroundNetwork work, sampled;
+  bool any_sampled = false, any_exact = false;
+  std::vector<int> sampled_clauses;
   if (disc) {
     work = net;
     for (int a = 0; a < work.num_atoms(); ++a)
       if (is_query[static_cast<std::size_t>(work.atom_predicate[static_cast<std::size_t>(a)])]) work.atom_value[static_cast<std::size_t>(a)] = -1;
-    obj.work = &work;
+    std::vector<std::int8_t> values = work.atom_value;
+    CURIO_ASSIGN_OR_RETURN(std::vector<internal::Problem> comps, internal::Decompose(work, values, nullptr, nullptr));
+    std::vector<char> atom_sampled(static_cast<std::size_t>(net.num_atoms()), 0);
+    const Method m = options.inference.method;
+    for (const internal::Problem& p : comps) {
+      const bool sample = m == Method::kMcSat || m == Method::kGibbs ||
+                          (m == Method::kAuto && p.n > options.inference.exact_max_atoms);
+      if (!sample) {
+        any_exact = true;
+        continue;
+      }
+      any_sampled = true;
+      for (int ga : p.global) atom_sampled[static_cast<std::size_t>(ga)] = 1;
+    }
+    if (any_sampled) {
+      sampled = work;
+      for (int a = 0; a < net.num_atoms(); ++a) {
+        const auto au = static_cast<std::size_t>(a);
+        if (atom_sampled[au]) work.atom_value[au] = obj.world[au];
+        else if (sampled.atom_value[au] < 0) sampled.atom_value[au] = obj.world[au];
+      }
+      for (int c = 0; c < net.num_clauses(); ++c) {
+        const auto cu = static_cast<std::size_t>(c);
+        if (net.hard[cu] || net.term_start[cu] == net.term_start[cu + 1]) continue;
+        for (int k = net.clause_start[cu]; k < net.clause_start[cu + 1]; ++k)
+          if (atom_sampled[static_cast<std::size_t>(LitAtom(net.lits[static_cast<std::size_t>(k)]))]) {
+            sampled_clauses.push_back(c);
+            break;
+          }
+      }
+    }
+    obj.work = any_exact ? &work : nullptr;
     obj.inference = options.inference;
   }
   const int n = static_cast<int>(net.parameters.size());
@@ -245,16 +348,66 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
   so.max_num_iterations = options.max_iterations;
   so.gradient_tolerance = options.gradient_tolerance;
   so.logging_type = ceres::SILENT;
+  auto solve = [&](std::vector<double>& theta, ceres::GradientProblemSolver::Summary& summary) -> Status {
+    ceres::Solve(so, problem, theta.data(), &summary);
+    if (!obj.error.ok()) return obj.error;
+    if (summary.termination_type == ceres::FAILURE) return Internal("L-BFGS failed: " + summary.message);
+    r.iterations += static_cast<int>(summary.iterations.size());
+    r.message = summary.message;
+    return Status::Ok();
+  };
   ceres::GradientProblemSolver::Summary summary;
-  ceres::Solve(so, problem, r.weights.data(), &summary);
-  if (!obj.error.ok()) return obj.error;
-  if (summary.termination_type == ceres::FAILURE)
-    return Internal("L-BFGS failed: " + summary.message);
-  r.initial_objective = summary.initial_cost;
-  r.objective = summary.final_cost;
-  r.iterations = static_cast<int>(summary.iterations.size());
-  r.converged = summary.termination_type == ceres::CONVERGENCE;
-  r.message = summary.message;
+  if (!any_sampled) {
+    CURIO_RETURN_IF_ERROR(solve(r.weights, summary));
+    r.initial_objective = summary.initial_cost;
+    r.objective = summary.final_cost;
+    r.converged = summary.termination_type == ceres::CONVERGENCE;
+    r.seconds = timer.ElapsedSeconds();
+    return r;
+  }
+  // Monte Carlo maximum likelihood rounds.
+  auto features = [&](const std::vector<std::int8_t>& y, std::vector<double>& f) {
+    f.assign(static_cast<std::size_t>(n), 0.0);
+    for (int c : sampled_clauses) {
+      const auto cu = static_cast<std::size_t>(c);
+      bool sat = false;
+      for (int k = net.clause_start[cu]; k < net.clause_start[cu + 1] && !sat; ++k) {
+        const int l = net.lits[static_cast<std::size_t>(k)];
+        sat = (y[static_cast<std::size_t>(LitAtom(l))] == 1) != LitNegated(l);
+      }
+      if (sat) obj.AddClauseGrad(c, 1.0, f.data());
+    }
+  };
+  features(obj.world, obj.observed_features);
+  InferenceOptions io = options.inference;
+  std::vector<double> f;
+  for (int round = 0; round < options.max_outer_iterations; ++round) {
+    sampled.parameters = r.weights;
+    sampled.ApplyParameters();
+    io.seed = options.inference.seed * 1000003ULL + static_cast<std::uint64_t>(round);
+    obj.sample_features.clear();
+    CURIO_RETURN_IF_ERROR(SampleWorlds(sampled, io, [&](const std::vector<std::int8_t>& y) {
+      features(y, f);
+      obj.sample_features.push_back(f);
+    }));
+    obj.theta0 = r.weights;
+    std::vector<double> theta = r.weights;
+    CURIO_RETURN_IF_ERROR(solve(theta, summary));
+    if (round == 0) r.initial_objective = summary.initial_cost;
+    r.objective = summary.final_cost;
+    // Trust the surrogate only where the samples still represent the new weights.
+    const double min_ess = 0.25 * static_cast<double>(obj.sample_features.size());
+    for (int cut = 0; cut < 30 && obj.ImportanceEss(theta) < min_ess; ++cut)
+      for (int i = 0; i < n; ++i) theta[static_cast<std::size_t>(i)] = 0.5 * (theta[static_cast<std::size_t>(i)] + obj.theta0[static_cast<std::size_t>(i)]);
+    double moved = 0.0;
+    for (int i = 0; i < n; ++i) moved = std::max(moved, std::fabs(theta[static_cast<std::size_t>(i)] - obj.theta0[static_cast<std::size_t>(i)]));
+    r.weights = theta;
+    ++r.rounds;
+    if (moved < options.outer_tolerance) {
+      r.converged = true;
+      break;
+    }
+  }
   r.seconds = timer.ElapsedSeconds();
   return r;
 }

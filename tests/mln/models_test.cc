@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <array>
 #include <map>
 
+#include "curio/core/rng.h"
 #include "curio/mln/engine.h"
 #include "curio/mln/learning.h"
 
@@ -176,6 +178,110 @@ TEST(MlnLearning, BindingWeightsFromConfirmedReferences) {
     Mln back;
     EXPECT_TRUE(back.Parse(text, "learned.mln").ok()) << text;
   }
+}
+
+// ---- discriminative learning beyond exact-inference size ------------------------------------
+// Training worlds drawn exactly from known weights; the learner must recover them.
+
+// Independent people: P(Smokes, Cancer | Stress) per person has 4 states, sampled exactly. The
+// sampled learner (exact_max_atoms = 0: every component by MC-SAT) must agree with the exact one.
+TEST(MlnLearning, DiscriminativeBySamplingMatchesExactOnIndependentWorlds) {
+  const double wa = 1.2, wb = 1.5, wc = -0.8;
+  const int people = 400;
+  Rng rng(11);
+  std::string mln = "person = {";
+  for (int i = 0; i < people; ++i) mln += (i ? "," : "") + std::string("P") + std::to_string(i);
+  mln += "}\nStress(person)\nSmokes(person)\nCancer(person)\n0 Stress(x) => Smokes(x)\n0 Smokes(x) => Cancer(x)\n0 Cancer(x)\n";
+  std::string db;
+  for (int i = 0; i < people; ++i) {
+    const bool stress = rng.Bernoulli(0.5);
+    std::vector<double> w(4);
+    for (int st = 0; st < 4; ++st) {
+      const bool s = (st & 1) != 0, c = (st & 2) != 0;
+      w[static_cast<std::size_t>(st)] = std::exp(wa * (!stress || s) + wb * (!s || c) + wc * c);
+    }
+    const auto st = rng.Categorical(w);
+    const std::string p = "P" + std::to_string(i);
+    if (stress) db += "Stress(" + p + ")\n";
+    if (st & 1) db += "Smokes(" + p + ")\n";
+    if (st & 2) db += "Cancer(" + p + ")\n";
+  }
+  Mln m;
+  ASSERT_TRUE(m.Parse(mln, "people.mln").ok());
+  Database d;
+  ASSERT_TRUE(d.Parse(m, db, "people.db").ok());
+  const std::vector<int> query = {m.FindPredicate("Smokes"), m.FindPredicate("Cancer")};
+  LearningOptions lo;
+  lo.method = LearningMethod::kDiscriminative;
+  lo.prior_stddev = 0;
+  auto exact = LearnWeights(m, d, query, lo);
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  EXPECT_EQ(exact->rounds, 0);
+  lo.inference.exact_max_atoms = 0;
+  lo.inference.samples = 500;
+  lo.inference.seed = 5;
+  auto sampled = LearnWeights(m, d, query, lo);
+  ASSERT_TRUE(sampled.ok()) << sampled.status();
+  EXPECT_GT(sampled->rounds, 1);
+  EXPECT_TRUE(sampled->converged) << sampled->rounds;
+  const double truth[] = {wa, wb, wc};
+  for (int i = 0; i < 3; ++i) {
+    RecordProperty("w" + std::to_string(i) + "_exact_sampled",
+                   std::to_string(exact->weights[static_cast<std::size_t>(i)]) + " " + std::to_string(sampled->weights[static_cast<std::size_t>(i)]));
+    EXPECT_NEAR(sampled->weights[static_cast<std::size_t>(i)], exact->weights[static_cast<std::size_t>(i)], 0.05) << i;
+    EXPECT_NEAR(exact->weights[static_cast<std::size_t>(i)], truth[i], 0.35) << i;  // about 2 standard errors
+  }
+}
+
+// One chain of friends: Smokes(P_i) and Smokes(P_i+1) are linked by w_f Friends(x,y) ^
+// Smokes(x) => Smokes(y), so the 300 Smokes atoms form one component (far beyond exact
+// enumeration). The training world is drawn exactly by forward filtering, backward sampling.
+TEST(MlnLearning, DiscriminativeRecoversWeightsOfALargeComponent) {
+  const double ws = -0.5, wf = 1.5;
+  const int people = 300;
+  auto phi = [&](int a, int b) { return std::exp(wf * (!a || b) + ws * b); };  // factor of (S_i, S_i+1)
+  // Forward messages alpha_i(s) of P(S_0..S_i), unit factor of S_0 included.
+  std::vector<std::array<double, 2>> alpha(static_cast<std::size_t>(people));
+  alpha[0] = {1.0, std::exp(ws)};
+  for (int i = 1; i < people; ++i) {
+    for (int b = 0; b < 2; ++b) alpha[static_cast<std::size_t>(i)][static_cast<std::size_t>(b)] = alpha[static_cast<std::size_t>(i - 1)][0] * phi(0, b) + alpha[static_cast<std::size_t>(i - 1)][1] * phi(1, b);
+    const double z = alpha[static_cast<std::size_t>(i)][0] + alpha[static_cast<std::size_t>(i)][1];
+    for (double& v : alpha[static_cast<std::size_t>(i)]) v /= z;
+  }
+  Rng rng(3);
+  std::vector<int> s(static_cast<std::size_t>(people));
+  const auto& last = alpha.back();
+  s.back() = rng.Bernoulli(last[1] / (last[0] + last[1])) ? 1 : 0;
+  for (int i = people - 2; i >= 0; --i) {
+    const auto& a = alpha[static_cast<std::size_t>(i)];
+    const double p1 = a[1] * phi(1, s[static_cast<std::size_t>(i) + 1]), p0 = a[0] * phi(0, s[static_cast<std::size_t>(i) + 1]);
+    s[static_cast<std::size_t>(i)] = rng.Bernoulli(p1 / (p0 + p1)) ? 1 : 0;
+  }
+  std::string mln = "person = {";
+  for (int i = 0; i < people; ++i) mln += (i ? "," : "") + std::string("P") + std::to_string(i);
+  mln += "}\nFriends(person, person)\nSmokes(person)\n0 Smokes(x)\n0 Friends(x,y) ^ Smokes(x) => Smokes(y)\n";
+  std::string db;
+  for (int i = 0; i < people; ++i) {
+    if (i + 1 < people) db += "Friends(P" + std::to_string(i) + ",P" + std::to_string(i + 1) + ")\n";
+    if (s[static_cast<std::size_t>(i)]) db += "Smokes(P" + std::to_string(i) + ")\n";
+  }
+  Mln m;
+  ASSERT_TRUE(m.Parse(mln, "chain.mln").ok());
+  Database d;
+  ASSERT_TRUE(d.Parse(m, db, "chain.db").ok());
+  LearningOptions lo;
+  lo.method = LearningMethod::kDiscriminative;
+  lo.prior_stddev = 0;
+  lo.inference.samples = 500;
+  lo.inference.seed = 9;
+  auto r = LearnWeights(m, d, {m.FindPredicate("Smokes")}, lo);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->rounds, 1);
+  EXPECT_TRUE(r->converged) << r->rounds;
+  ASSERT_EQ(r->weights.size(), 2u);
+  RecordProperty("learned", std::to_string(r->weights[0]) + " " + std::to_string(r->weights[1]) + " rounds " + std::to_string(r->rounds));
+  EXPECT_NEAR(r->weights[0], ws, 0.3) << r->weights[1];
+  EXPECT_NEAR(r->weights[1], wf, 0.4) << r->weights[0];
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -87,6 +88,13 @@ struct WarmState {
 Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& options,
                         WarmState* warm = nullptr);
 Result<MapResult> Map(const GroundNetwork& net, const InferenceOptions& options);
+
+/// Joint samples of the unknown atoms by MC-SAT (Gibbs with method kGibbs; every component is
+/// sampled, none solved exactly): calls `visit` with the whole assignment (evidence, propagated
+/// and sampled values, per atom) after each recorded step, `samples * chains` times. Components
+/// are sampled independently and joined by sample index. Used for expected counts in learning.
+Status SampleWorlds(const GroundNetwork& net, const InferenceOptions& options,
+                    const std::function<void(const std::vector<std::int8_t>&)>& visit);
 
 /// Gelman-Rubin split R-hat and effective sample size (Geyer initial positive sequence) of
 /// `chains` equally long chains of one scalar.

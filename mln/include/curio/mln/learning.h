@@ -25,9 +25,14 @@ struct LearningOptions {
   double gradient_tolerance = 1e-8;
   /// Start from the weights in the file (true) or from 0 (false).
   bool start_from_file = true;
-  /// Discriminative: exact inference per component (components must have at most
-  /// inference.exact_max_atoms free atoms).
+  /// Discriminative: components of at most inference.exact_max_atoms free atoms (method kAuto)
+  /// are solved exactly; larger ones (all, with method kMcSat / kGibbs) by Monte Carlo maximum
+  /// likelihood: rounds of inference.samples MC-SAT samples at the current weights, each followed
+  /// by an L-BFGS solve of the importance-sampled surrogate, until no weight moves by more than
+  /// outer_tolerance or max_outer_iterations rounds ran.
   InferenceOptions inference;
+  int max_outer_iterations = 20;
+  double outer_tolerance = 0.01;
   GroundingOptions grounding;
   Status Validate() const;
 };
@@ -37,8 +42,9 @@ struct LearningResult {
   std::vector<std::string> parameter_name; // formula text (template constants substituted)
   std::vector<int> parameter_formula;
   double initial_objective = 0.0;          // negative (pseudo-)log-likelihood + prior term
-  double objective = 0.0;
-  int iterations = 0;
+  double objective = 0.0;                  // (sampled components: of the last round's surrogate)
+  int iterations = 0;                      // L-BFGS iterations (all rounds)
+  int rounds = 0;                          // sampling rounds (discriminative, large components)
   bool converged = false;
   std::string message;  // the optimiser's termination message
   double seconds = 0.0;
