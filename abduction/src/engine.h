@@ -208,6 +208,9 @@ class State {
   double ClientsBound(const std::vector<int>& clients) const;
   /// Cheapest cost at which a member of class (q, key constant k) could still be created.
   double ClassCost(int q, int k) const;
+  /// True when an open goal could still create a literal of q above the depth limit (so that it
+  /// may be backchained on).
+  bool Explainable(int q) const;
   bool Unifiable(int a, int b) const;  // no constant clash between the two terms
   void Modify(int gi);  // records goals_[gi] before a change
   void SetPay(int root, double gmin, bool explained, int explainer);
@@ -231,7 +234,8 @@ class State {
   // Scratch buffers of LowerBound (no allocation per call).
   mutable std::vector<std::uint64_t> scratch_once_, scratch_group_;
   mutable std::vector<int> scratch_count_, scratch_fcount_, scratch_clients_, scratch_users_,
-      scratch_tmp_, scratch_roots_;
+      scratch_tmp_, scratch_roots_, scratch_pending_;
+  mutable std::vector<char> scratch_collapse_;
   struct DualClass {
     int q, k;
     double slack;
@@ -241,7 +245,7 @@ class State {
     double cov;
   };
   struct DualClient {
-    int goal;
+    int goal;  // open goal, or ~class for a class that is a client of its own rules
     double cap, v;
     int first_rule, n_rules;
   };

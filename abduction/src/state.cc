@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <utility>
 
@@ -543,29 +545,53 @@ double State::ClassCost(int q, int k) const {
   return f;
 }
 
+bool State::Explainable(int q) const {
+  if (c_.leaf[U(q)]) return false;
+  const int d1 = c_.max_depth + 1;
+  const std::size_t pc = U(c_.PredCount());
+  for (int i : agenda_) {
+    const Goal& o = goals_[U(i)];
+    const int r = c_.max_depth - o.depth;
+    if (o.mode == Mode::kAssume && r >= 2 &&
+        c_.mm[U(o.pred * d1 + r) * pc + U(q)] < std::numeric_limits<double>::infinity())
+      return true;
+  }
+  return false;
+}
+
 // Lower bound on what the open goals `clients` (assume mode, predicates with rules and no facts)
 // pay through their own fates. Each client either is assumed (pays its cost, unless another
 // literal could factor with it: then 0), or backchains on a usable rule, which creates a literal
-// in the class of each leaf antecedent; a class without a current literal that could join it pays
-// at least ClassCost once, however many clients create literals in it. Classes of one predicate
-// are disjoint (they differ in the constant at its key position). This is a covering LP
-//   min sum_F f_F y_F + sum_j a_j z_j  s.t.  z_j + sum_R x_jR >= 1,  sum_{R ∋ F} x_jR <= y_F,
-// whose dual  max sum_j v_j  s.t.  v_j <= a_j,  v_j <= sum_{F in R} w_jF for every rule R of j,
-// sum_j w_jF <= f_F,  w >= 0  is raised greedily (dual ascent, Erlenkotter 1978): every feasible
-// dual value is a lower bound.
+// in the class of each antecedent; a class without a current literal that could join it pays at
+// least ClassCost once, however many clients create literals in it, unless one of its members is
+// explained by a rule of its own (then that rule's classes pay). Classes of one predicate are
+// disjoint (they differ in the constant at its key position). This is the covering LP
+//   min sum_F f_F y_F + sum_G f_G z_G + sum_j a_j z_j
+//   s.t. z_j + sum_R x_jR >= 1,  y_F >= sum_{R ∋ F} x_jR,  z_G + sum_R' x_GR' >= y_G,
+//        y_F >= sum_{R' ∋ F} x_GR'
+// (F: leaf classes, G: classes whose members may be explained, R': the rules of G), whose dual
+//   max sum_j v_j  s.t.  v_j <= a_j,  v_j <= sum_{F in R} w_jF + sum_{G in R} w_jG,
+//   v_G <= f_G,  v_G <= sum_{F in R'} w_GF,  sum_j w_jG <= v_G,  sum w_.F <= f_F,  w >= 0
+// is raised greedily (dual ascent, Erlenkotter 1978): first the classes G as clients of their
+// own rules, then the goals with v_G as the capacity of G. Every feasible dual is a lower bound.
 double State::ClientsBound(const std::vector<int>& clients) const {
-  const int d1 = c_.max_depth + 1;
   scratch_classes_.clear();
   scratch_class_ids_.clear();
   scratch_rule_classes_.clear();
   scratch_rules_.clear();
   scratch_dual_.clear();
+  scratch_pending_.clear();
+  const int d1 = c_.max_depth + 1;
   const auto nsym = static_cast<std::int64_t>(c_.symbols.size()) + 1;
-  auto class_of = [&](int q, int k) {
+  // Class id of (q, k), kNone when a current literal could be in it (it is counted elsewhere).
+  // `nested`: requested by the rule of a class G; only leaf-like classes are kept then.
+  auto class_of = [&](int q, int k, bool nested) {
+    if (scratch_collapse_[U(q)]) k = kNone;
+    const bool explainable = Explainable(q);
+    if (nested && explainable) return kNone;
     const std::int64_t key = static_cast<std::int64_t>(q) * nsym + (k + 1);
     auto [it, inserted] = scratch_class_ids_.emplace(key, kNone);
     if (!inserted) return it->second;
-    // A current literal of q that could be in the class: the class is counted in (a).
     const int pos = c_.canon_pos[U(q)];
     for (int bi = by_pred_start_[U(q)]; bi < by_pred_start_[U(q) + 1]; ++bi) {
       if (k == kNone) return kNone;
@@ -576,8 +602,68 @@ double State::ClientsBound(const std::vector<int>& clients) const {
     }
     it->second = static_cast<int>(scratch_classes_.size());
     scratch_classes_.push_back({q, k, ClassCost(q, k)});
+    if (explainable) scratch_pending_.push_back(it->second);
     return it->second;
   };
+  // The classes of the antecedents of `rule` used on a literal whose key constant at head position
+  // hp is key_of(hp) (kNone: unknown). False when the rule needs no class: it may be free.
+  auto add_rule = [&](const CRule& rule, auto key_of, bool nested) {
+    DualRule dr{static_cast<int>(scratch_rule_classes_.size()), 0, 0.0};
+    for (const CAnte& ante : rule.body) {
+      const int q = ante.lit.pred;
+      if (q == kNone || ante.mode != Mode::kAssume || ante.fixed_cost) continue;
+      if (!c_.facts_by_pred[U(q)].empty()) continue;
+      int k = kNone;
+      switch (ante.key.kind) {
+        case AnteKey::kUnkeyed: break;
+        case AnteKey::kConst: k = ante.key.sym; break;
+        case AnteKey::kFree:
+        case AnteKey::kNever: continue;
+        case AnteKey::kTied:
+          k = key_of(ante.key.hp);
+          if (k == kNone && !scratch_collapse_[U(q)]) continue;
+          break;
+      }
+      const int cls = class_of(q, k, nested);
+      if (cls == kNone) continue;
+      bool dup = false;
+      for (int x = dr.first; x < dr.first + dr.n && !dup; ++x) dup = scratch_rule_classes_[U(x)] == cls;
+      if (dup) continue;
+      scratch_rule_classes_.push_back(cls);
+      ++dr.n;
+    }
+    if (dr.n == 0) return false;
+    scratch_rules_.push_back(dr);
+    return true;
+  };
+  // A predicate whose key argument is unknown (not a constant) in some rule use has one class for
+  // all its literals in this bound, so that its classes stay disjoint.
+  scratch_collapse_.assign(U(c_.PredCount()), 0);
+  auto mark_unknown = [&](const CRule& rule, auto key_of) {
+    for (const CAnte& ante : rule.body)
+      if (ante.lit.pred != kNone && ante.key.kind == AnteKey::kTied && key_of(ante.key.hp) == kNone)
+        scratch_collapse_[U(ante.lit.pred)] = 1;
+  };
+  for (int j : clients) {
+    const Goal& g = goals_[U(j)];
+    if (c_.max_depth - g.depth < 1) continue;
+    auto key_of = [&](int hp) {
+      const Cell& cell = cells_[U(Find(lit_args_[U(g.first + hp)]))];
+      return cell.kind == Term::Kind::kConstant ? cell.sym : kNone;
+    };
+    for (int ri : c_.rules_by_pred[U(g.pred)]) {
+      const CRule& rule = c_.rules[U(ri)];
+      mark_unknown(rule, key_of);
+      for (const CAnte& ante : rule.body) {
+        const int q = ante.lit.pred;
+        if (q == kNone || c_.leaf[U(q)]) continue;
+        const int pos = c_.canon_pos[U(q)];
+        const bool known = pos != kNone && ante.key.kind == AnteKey::kTied && key_of(ante.key.hp) != kNone;
+        for (int ri2 : c_.rules_by_pred[U(q)])
+          mark_unknown(c_.rules[U(ri2)], [&](int hp) { return known && hp == pos ? 0 : kNone; });
+      }
+    }
+  }
   for (int j : clients) {
     const Goal& g = goals_[U(j)];
     const int r = std::max(0, c_.max_depth - g.depth);
@@ -597,6 +683,10 @@ double State::ClientsBound(const std::vector<int>& clients) const {
     if (sharable) continue;
     DualClient client{j, g.cost, 0.0, static_cast<int>(scratch_rules_.size()), 0};
     bool free_rule = false;
+    auto key_of = [&](int hp) {
+      const Cell& cell = cells_[U(Find(lit_args_[U(g.first + hp)]))];
+      return cell.kind == Term::Kind::kConstant ? cell.sym : kNone;
+    };
     if (r >= 1) {
       for (int ri : c_.rules_by_pred[U(g.pred)]) {
         const CRule& rule = c_.rules[U(ri)];
@@ -610,40 +700,46 @@ double State::ClientsBound(const std::vector<int>& clients) const {
                     (cell.kind == Term::Kind::kConstant && cell.sym == h.sym);
         }
         if (!head_ok) continue;
-        DualRule dr{static_cast<int>(scratch_rule_classes_.size()), 0, 0.0};
-        for (const CAnte& ante : rule.body) {
-          const int q = ante.lit.pred;
-          if (q == kNone || !c_.leaf[U(q)] || ante.mode != Mode::kAssume || ante.fixed_cost) continue;
-          int k = kNone;
-          switch (ante.key.kind) {
-            case AnteKey::kUnkeyed: break;
-            case AnteKey::kConst: k = ante.key.sym; break;
-            case AnteKey::kFree:
-            case AnteKey::kNever: continue;
-            case AnteKey::kTied: {
-              const Cell& cell = cells_[U(Find(lit_args_[U(g.first + ante.key.hp)]))];
-              if (cell.kind != Term::Kind::kConstant) continue;
-              k = cell.sym;
-              break;
-            }
-          }
-          const int cls = class_of(q, k);
-          if (cls == kNone) continue;
-          bool dup = false;
-          for (int x = dr.first; x < dr.first + dr.n && !dup; ++x) dup = scratch_rule_classes_[U(x)] == cls;
-          if (dup) continue;
-          scratch_rule_classes_.push_back(cls);
-          ++dr.n;
-        }
-        if (dr.n == 0) {
+        if (!add_rule(rule, key_of, false)) {
           free_rule = true;
           break;
         }
-        scratch_rules_.push_back(dr);
         ++client.n_rules;
       }
     }
     if (free_rule) {  // a rule whose literals may all be paid by others: no bound
+      scratch_rules_.resize(U(client.first_rule));
+      continue;
+    }
+    scratch_dual_.push_back(client);
+  }
+  const std::size_t n_goal_clients = scratch_dual_.size();
+  // The classes whose members may be explained become clients of their own rules.
+  for (std::size_t pi = 0; pi < scratch_pending_.size(); ++pi) {
+    const int cls = scratch_pending_[pi];
+    const int q = scratch_classes_[U(cls)].q;
+    const int k = scratch_classes_[U(cls)].k;
+    const int pos = c_.canon_pos[U(q)];
+    DualClient client{~cls, scratch_classes_[U(cls)].slack, 0.0,
+                      static_cast<int>(scratch_rules_.size()), 0};
+    scratch_classes_[U(cls)].slack = 0.0;  // set to the class's dual value below
+    auto key_of = [&](int hp) { return hp == pos ? k : kNone; };
+    bool free_rule = false;
+    for (int ri : c_.rules_by_pred[U(q)]) {
+      const CRule& rule = c_.rules[U(ri)];
+      if (!rule.usable) continue;
+      if (pos != kNone && k != kNone) {
+        const CTerm& h = rule.head.args[U(pos)];
+        if (h.kind == Term::Kind::kConstant && h.sym != k) continue;
+        if (h.kind == Term::Kind::kCompound) continue;
+      }
+      if (!add_rule(rule, key_of, true)) {
+        free_rule = true;
+        break;
+      }
+      ++client.n_rules;
+    }
+    if (free_rule) {
       scratch_rules_.resize(U(client.first_rule));
       continue;
     }
@@ -665,42 +761,49 @@ double State::ClientsBound(const std::vector<int>& clients) const {
   for (const DualRule& dr : scratch_rules_)
     std::sort(scratch_rule_classes_.begin() + dr.first, scratch_rule_classes_.begin() + dr.first + dr.n,
               [&](int a, int b) { return scratch_users_[U(a)] < scratch_users_[U(b)]; });
-  // Dual ascent: a few fair rounds (each client raises by at most a quarter of its cap), then a
-  // last round in which every client takes what is left.
-  constexpr int kRounds = 4;
-  double total = 0.0;
-  for (int round = 0; round <= kRounds; ++round) {
-    for (DualClient& cl : scratch_dual_) {
-      double want = cl.cap - cl.v;
-      if (round < kRounds) want = std::min(want, cl.cap / kRounds);
-      if (want <= 0.0) continue;
-      const auto rules_begin = scratch_rules_.begin() + cl.first_rule;
-      const auto rules_end = rules_begin + cl.n_rules;
-      double delta = want;
-      for (auto rr = rules_begin; rr != rules_end; ++rr) {
-        double avail = rr->cov - cl.v;
-        for (int x = rr->first; x < rr->first + rr->n; ++x)
-          avail += scratch_classes_[U(scratch_rule_classes_[U(x)])].slack;
-        delta = std::min(delta, avail);
-      }
-      if (delta <= 0.0) continue;
-      const double target = cl.v + delta;
-      for (auto rr = rules_begin; rr != rules_end; ++rr) {
-        for (int x = rr->first; x < rr->first + rr->n && rr->cov < target; ++x) {
-          const int cls = scratch_rule_classes_[U(x)];
-          double& slack = scratch_classes_[U(cls)].slack;
-          const double take = std::min(slack, target - rr->cov);
-          if (take <= 0.0) continue;
-          slack -= take;
-          for (auto r2 = rules_begin; r2 != rules_end; ++r2)
-            for (int y = r2->first; y < r2->first + r2->n; ++y)
-              if (scratch_rule_classes_[U(y)] == cls) r2->cov += take;
+  // Dual ascent over clients [begin, end): a few fair rounds (each client raises by at most a
+  // quarter of its cap), then a last round in which every client takes what is left.
+  auto ascend = [&](std::size_t begin, std::size_t end) {
+    constexpr int kRounds = 4;
+    for (int round = 0; round <= kRounds; ++round) {
+      for (std::size_t ci = begin; ci < end; ++ci) {
+        DualClient& cl = scratch_dual_[ci];
+        double want = cl.cap - cl.v;
+        if (round < kRounds) want = std::min(want, cl.cap / kRounds);
+        if (want <= 0.0) continue;
+        const auto rules_begin = scratch_rules_.begin() + cl.first_rule;
+        const auto rules_end = rules_begin + cl.n_rules;
+        double delta = want;
+        for (auto rr = rules_begin; rr != rules_end; ++rr) {
+          double avail = rr->cov - cl.v;
+          for (int x = rr->first; x < rr->first + rr->n; ++x)
+            avail += scratch_classes_[U(scratch_rule_classes_[U(x)])].slack;
+          delta = std::min(delta, avail);
         }
+        if (delta <= 0.0) continue;
+        const double target = cl.v + delta;
+        for (auto rr = rules_begin; rr != rules_end; ++rr) {
+          for (int x = rr->first; x < rr->first + rr->n && rr->cov < target; ++x) {
+            const int cls = scratch_rule_classes_[U(x)];
+            double& slack = scratch_classes_[U(cls)].slack;
+            const double take = std::min(slack, target - rr->cov);
+            if (take <= 0.0) continue;
+            slack -= take;
+            for (auto r2 = rules_begin; r2 != rules_end; ++r2)
+              for (int y = r2->first; y < r2->first + r2->n; ++y)
+                if (scratch_rule_classes_[U(y)] == cls) r2->cov += take;
+          }
+        }
+        cl.v = target;
       }
-      cl.v = target;
     }
-  }
-  for (const DualClient& cl : scratch_dual_) total += cl.v;
+  };
+  ascend(n_goal_clients, scratch_dual_.size());
+  for (std::size_t ci = n_goal_clients; ci < scratch_dual_.size(); ++ci)
+    scratch_classes_[U(~scratch_dual_[ci].goal)].slack = scratch_dual_[ci].v;
+  ascend(0, n_goal_clients);
+  double total = 0.0;
+  for (std::size_t ci = 0; ci < n_goal_clients; ++ci) total += scratch_dual_[ci].v;
   return total;
 }
 
