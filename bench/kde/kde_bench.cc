@@ -24,10 +24,13 @@ namespace {
 constexpr int kSeeds = 5;
 const char* const kSets[] = {"iris.csv", "wine_data.csv", "breast_cancer.csv"};
 
+// Variants: 0 George's learner defaults (odKDE, diagonal bandwidth, normal-reference pilot),
+// 1 exact bandwidth, 2 reconstructive oKDE compression, 3 two-stage pilot.
 ConceptLearnerOptions BenchOptions(int variant) {
-  ConceptLearnerOptions o;  // George's learner defaults
-  if (variant == 1) o.kde.bandwidth_method = BandwidthMethod::kDiagonal;
+  ConceptLearnerOptions o;
+  if (variant == 1) o.kde.bandwidth_method = BandwidthMethod::kExact;
   if (variant == 2) o.discriminative = false;
+  if (variant == 3) o.kde.bandwidth_pilot = BandwidthPilot::kTwoStage;
   return o;
 }
 
@@ -93,10 +96,9 @@ void BM_Uci_OnlineKde(benchmark::State& state) {
     state.counters["dim"] = data->dim();
   }
 }
-// Args: data set (0 iris, 1 wine, 2 breast cancer), variant (0 exact odKDE, 1 diagonal
-// bandwidth, 2 reconstructive oKDE).
+// Args: data set (0 iris, 1 wine, 2 breast cancer), variant (see BenchOptions).
 BENCHMARK(BM_Uci_OnlineKde)
-    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

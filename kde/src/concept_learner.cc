@@ -81,6 +81,10 @@ OnlineKdeOptions ConceptLearnerOptions::GeorgeKdeOptions() {
   o.discrimination_threshold = 0.002;
   o.component_budget = 5;
   o.bandwidth_method = BandwidthMethod::kDiagonal;  // Maggot v3.4 default (applyapproximation)
+  o.em_shortcut = true;  // Maggot v3.4 apply_EM_updates = 1
+  // Normal-reference pilot: on the UCI sets the two-stage pilot is no more accurate for
+  // classification (wine 0.967 vs 0.971) and costs a second O(M^2 d) pass (docs/kde.md).
+  o.bandwidth_pilot = BandwidthPilot::kNormalReference;
   return o;
 }
 

@@ -36,37 +36,53 @@ double SilvermanFactor(int d, double n) {
 
 Status OnlineKdeOptions::Validate() const {
   CURIO_RETURN_IF_ERROR(Check(compression_threshold > 0.0 && std::isfinite(compression_threshold),
-                              "compression_threshold", compression_threshold, "> 0"));
+                              "compression_threshold",
+                              compression_threshold,
+                              "> 0"));
   CURIO_RETURN_IF_ERROR(
       Check(discrimination_threshold > 0.0 && std::isfinite(discrimination_threshold),
-            "discrimination_threshold", discrimination_threshold, "> 0"));
-  CURIO_RETURN_IF_ERROR(Check(component_budget >= 0, "component_budget", component_budget,
-                              ">= 0 (0 = automatic)"));
+            "discrimination_threshold",
+            discrimination_threshold,
+            "> 0"));
+  CURIO_RETURN_IF_ERROR(
+      Check(component_budget >= 0, "component_budget", component_budget, ">= 0 (0 = automatic)"));
   CURIO_RETURN_IF_ERROR(Check(min_components >= 1, "min_components", min_components, ">= 1"));
   CURIO_RETURN_IF_ERROR(
       Check(forgetting > 0.0 && forgetting <= 1.0, "forgetting", forgetting, "in (0, 1]"));
   CURIO_RETURN_IF_ERROR(Check(em_mahalanobis_sq > 0.0 && std::isfinite(em_mahalanobis_sq),
-                              "em_mahalanobis_sq", em_mahalanobis_sq, "> 0"));
+                              "em_mahalanobis_sq",
+                              em_mahalanobis_sq,
+                              "> 0"));
   CURIO_RETURN_IF_ERROR(Check(null_regularizer >= 0.0 && std::isfinite(null_regularizer),
-                              "null_regularizer", null_regularizer, ">= 0"));
+                              "null_regularizer",
+                              null_regularizer,
+                              ">= 0"));
   CURIO_RETURN_IF_ERROR(Check(ridge_regularizer >= 0.0 && std::isfinite(ridge_regularizer),
-                              "ridge_regularizer", ridge_regularizer, ">= 0"));
+                              "ridge_regularizer",
+                              ridge_regularizer,
+                              ">= 0"));
   CURIO_RETURN_IF_ERROR(Check(singular_eigen_ratio > 0.0 && singular_eigen_ratio < 1.0,
-                              "singular_eigen_ratio", singular_eigen_ratio, "in (0, 1)"));
+                              "singular_eigen_ratio",
+                              singular_eigen_ratio,
+                              "in (0, 1)"));
   CURIO_RETURN_IF_ERROR(Check(low_sample_floor >= 0.0 && std::isfinite(low_sample_floor),
-                              "low_sample_floor", low_sample_floor, ">= 0"));
+                              "low_sample_floor",
+                              low_sample_floor,
+                              ">= 0"));
   CURIO_RETURN_IF_ERROR(Check(default_variance > 0.0 && std::isfinite(default_variance),
-                              "default_variance", default_variance, "> 0"));
+                              "default_variance",
+                              default_variance,
+                              "> 0"));
   return Status::Ok();
 }
 
 Status UnlearnOptions::Validate() const {
   if (!(negative_bandwidth_scale > 0.0) || !std::isfinite(negative_bandwidth_scale))
-    return InvalidArgument(fmt::format(
-        "UnlearnOptions::negative_bandwidth_scale = {}; must be > 0", negative_bandwidth_scale));
+    return InvalidArgument(fmt::format("UnlearnOptions::negative_bandwidth_scale = {}; must be > 0",
+                                       negative_bandwidth_scale));
   if (!(crumble_mahalanobis >= 0.0) || !std::isfinite(crumble_mahalanobis))
-    return InvalidArgument(fmt::format("UnlearnOptions::crumble_mahalanobis = {}; must be >= 0",
-                                       crumble_mahalanobis));
+    return InvalidArgument(
+        fmt::format("UnlearnOptions::crumble_mahalanobis = {}; must be >= 0", crumble_mahalanobis));
   if (max_weight_iterations < 1)
     return InvalidArgument(fmt::format("UnlearnOptions::max_weight_iterations = {}; must be >= 1",
                                        max_weight_iterations));
@@ -74,9 +90,8 @@ Status UnlearnOptions::Validate() const {
 }
 
 OnlineKde::OnlineKde(const OnlineKdeOptions& options, int dim) : options_(options), dim_(dim) {
-  initial_budget_ =
-      options.component_budget > 0 ? static_cast<double>(options.component_budget)
-                                   : DefaultBudget(dim);
+  initial_budget_ = options.component_budget > 0 ? static_cast<double>(options.component_budget)
+                                                 : DefaultBudget(dim);
   budget_ = initial_budget_;
   bandwidth_ = Eigen::MatrixXd::Identity(dim, dim) * options.default_variance;
 }
@@ -89,9 +104,8 @@ Result<OnlineKde> OnlineKde::Create(const OnlineKdeOptions& options, int dim) {
 
 Status OnlineKde::CheckPoint(const Eigen::VectorXd& x) const {
   if (x.size() != dim_)
-    return InvalidArgument(
-        fmt::format("dimension mismatch: the model has {} features, the point has {}", dim_,
-                    x.size()));
+    return InvalidArgument(fmt::format(
+        "dimension mismatch: the model has {} features, the point has {}", dim_, x.size()));
   for (Eigen::Index i = 0; i < x.size(); ++i)
     if (!std::isfinite(x(i)))
       return InvalidArgument(fmt::format("feature {} is {}; features must be finite", i, x(i)));
@@ -188,98 +202,195 @@ void OnlineKde::AddPoint(const Eigen::VectorXd& x, double weight, bool allow_sho
 }
 
 namespace internal {
+namespace {
 
-Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_eff,
-                                BandwidthMethod method, double singular_eigen_ratio,
-                                double low_sample_floor, Eigen::MatrixXd* null_projector) {
+// The sample model whitened by its own moment-matched covariance, restricted to the non-singular
+// subspace (getKernelFromSubspace.m): F = I there.
+struct Whitened {
+  Eigen::MatrixXd u;  // d x k eigenvectors kept
+  Eigen::VectorXd lambda;
+  std::vector<Eigen::VectorXd> mu;
+  std::vector<Eigen::MatrixXd> cov;
+  std::vector<Eigen::VectorXd> cov_diag;
+  std::vector<bool> zero;
+  std::vector<double> alpha;
+  Eigen::Index k = 0;
+};
+
+Whitened Whiten(const std::vector<Component>& comps, double n_eff, double singular_eigen_ratio) {
+  Whitened w;
   const Eigen::Index d = comps.front().mean.size();
   Mixture m;
+  m.reserve(comps.size());
   for (const Component& c : comps) m.push_back({c.weight, c.mean, c.cov});
   Gaussian g = MomentMatch(m);
-  const double total = g.weight;
   if (n_eff > 1.0) g.cov *= n_eff / (n_eff - 1.0);
-  // Whitening in the non-singular subspace (getKernelFromSubspace.m): F = I there.
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(g.cov);
   const double lmax = es.eigenvalues()(d - 1);
   std::vector<Eigen::Index> keep;
   for (Eigen::Index i = 0; i < d; ++i)
     if (lmax > 1e-300 && es.eigenvalues()(i) > singular_eigen_ratio * lmax) keep.push_back(i);
-  const auto k = static_cast<Eigen::Index>(keep.size());
-  Eigen::MatrixXd u(d, k);
-  Eigen::VectorXd lam(k);
-  for (Eigen::Index a = 0; a < k; ++a) {
-    u.col(a) = es.eigenvectors().col(keep[static_cast<std::size_t>(a)]);
-    lam(a) = es.eigenvalues()(keep[static_cast<std::size_t>(a)]);
+  w.k = static_cast<Eigen::Index>(keep.size());
+  w.u.resize(d, w.k);
+  w.lambda.resize(w.k);
+  for (Eigen::Index a = 0; a < w.k; ++a) {
+    w.u.col(a) = es.eigenvectors().col(keep[static_cast<std::size_t>(a)]);
+    w.lambda(a) = es.eigenvalues()(keep[static_cast<std::size_t>(a)]);
   }
-  if (null_projector != nullptr)
-    *null_projector = Eigen::MatrixXd::Identity(d, d) - u * u.transpose();
-  if (k == 0) return Eigen::MatrixXd::Zero(d, d);
-  const Eigen::MatrixXd w = lam.cwiseSqrt().cwiseInverse().asDiagonal() * u.transpose();  // k x d
+  if (w.k == 0) return w;
+  const Eigen::MatrixXd t = w.lambda.cwiseSqrt().cwiseInverse().asDiagonal() * w.u.transpose();
   const std::size_t n = comps.size();
-  std::vector<Eigen::VectorXd> mu(n);
-  std::vector<Eigen::MatrixXd> cov(n);
-  std::vector<bool> zero(n);
-  std::vector<double> alpha(n);
+  w.mu.resize(n);
+  w.cov.resize(n);
+  w.cov_diag.resize(n);
+  w.zero.resize(n);
+  w.alpha.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    mu[i] = w * (comps[i].mean - g.mean);
-    cov[i] = w * comps[i].cov * w.transpose();
-    zero[i] = cov[i].trace() <= 1e-14;
-    alpha[i] = comps[i].weight / total;
+    w.mu[i] = t * (comps[i].mean - g.mean);
+    w.cov[i] = t * comps[i].cov * t.transpose();
+    w.cov_diag[i] = w.cov[i].diagonal();
+    w.zero[i] = w.cov[i].trace() <= 1e-14;
+    w.alpha[i] = comps[i].weight / g.weight;
   }
-  const double kd = static_cast<double>(k);
-  const double nn = std::max(n_eff, 1.0);
-  // Pilot: Silverman's normal-reference bandwidth in whitened space, G = g I (Kristan et al.
-  // 2011 eq. 15). Both factors of a pair are convolved with G, hence 2G in A below.
-  const double silverman = std::pow(4.0 / ((kd + 2.0) * nn), 2.0 / (kd + 4.0));
-  const double pilot = 2.0 * silverman;
-  const double log2pi = std::log(2.0 * std::numbers::pi);
-  // R(p, F, G) = sum_ij a_i a_j N(D; 0, A^-1) [2 tr(AB) + tr^2(C)], A = (S_i + S_j + G)^-1,
-  // B = A - 2 A D D^T A, C = A - A D D^T A (eq. 14 with F = I); tr(AB) = tr(A^2) - 2 a^T A a and
-  // tr C = tr A - a^T a for a = A D.
+  return w;
+}
+
+// sum_ij a_i a_j term(i, j) over the symmetric pairs of the whitened mixture (i < j twice).
+template <typename Term>
+double SumOverPairs(const Whitened& w, Term&& term) {
+  const std::size_t n = w.mu.size();
   double r = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i; j < n; ++j) {
-      const Eigen::VectorXd delta = mu[i] - mu[j];
-      double log_det_a, m2, tr_a2, ata_a, tr_a, ata;
-      if (method == BandwidthMethod::kDiagonal || (zero[i] && zero[j])) {
-        Eigen::VectorXd a_diag(k);
-        for (Eigen::Index l = 0; l < k; ++l)
-          a_diag(l) = 1.0 / (pilot + (zero[i] ? 0.0 : cov[i](l, l)) + (zero[j] ? 0.0 : cov[j](l, l)));
-        const Eigen::VectorXd av = a_diag.cwiseProduct(delta);
-        log_det_a = a_diag.array().log().sum();
-        m2 = delta.dot(av);
-        tr_a2 = a_diag.squaredNorm();
-        ata_a = av.dot(a_diag.cwiseProduct(av));
-        tr_a = a_diag.sum();
-        ata = av.squaredNorm();
-      } else {
-        Eigen::MatrixXd s = cov[i] + cov[j];
-        s.diagonal().array() += pilot;
-        Eigen::LLT<Eigen::MatrixXd> llt(s);
-        const Eigen::MatrixXd a = llt.solve(Eigen::MatrixXd::Identity(k, k));
-        double log_det_s = 0.0;
-        const Eigen::MatrixXd l = llt.matrixL();
-        for (Eigen::Index q = 0; q < k; ++q) log_det_s += 2.0 * std::log(l(q, q));
-        log_det_a = -log_det_s;
-        const Eigen::VectorXd av = a * delta;
-        m2 = delta.dot(av);
-        tr_a2 = a.squaredNorm();
-        ata_a = av.dot(a * av);
-        tr_a = a.trace();
-        ata = av.squaredNorm();
-      }
-      const double phi = std::exp(-0.5 * kd * log2pi + 0.5 * log_det_a - 0.5 * m2);
-      const double bracket = 2.0 * (tr_a2 - 2.0 * ata_a) + (tr_a - ata) * (tr_a - ata);
-      r += (i == j ? 1.0 : 2.0) * alpha[i] * alpha[j] * phi * bracket;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i; j < n; ++j)
+      r += (i == j ? 1.0 : 2.0) * w.alpha[i] * w.alpha[j] * term(i, j);
+  return r;
+}
+
+// psi_4 = int (tr Hess p)^2 dx = R(p, I, G) of Kristan et al. 2011 eq. 14 on the whitened sample
+// model with a pairwise pilot variance `pilot` (each pair term is the bi-Laplacian of
+// N(0, S_i + S_j + pilot I) at mu_i - mu_j): sum_ij a_i a_j N(D; 0, A^-1) [2 tr(AB) + tr^2(C)],
+// A = (S_i + S_j + pilot I)^-1, B = A - 2 A D D^T A, C = A - A D D^T A; tr(AB) = tr(A^2) - 2 a^T A
+// a and tr C = tr A - a^T a for a = A D. kDiagonal uses the diagonals of S_i (O(M^2 k)).
+double Psi4(const Whitened& w, double pilot, BandwidthMethod method) {
+  const Eigen::Index k = w.k;
+  const double kd = static_cast<double>(k);
+  const double log2pi = std::log(2.0 * std::numbers::pi);
+  return SumOverPairs(w, [&](std::size_t i, std::size_t j) {
+    const Eigen::VectorXd delta = w.mu[i] - w.mu[j];
+    double log_det_a, m2, tr_a2, ata_a, tr_a, ata;
+    if (method == BandwidthMethod::kDiagonal || (w.zero[i] && w.zero[j])) {
+      Eigen::VectorXd a_diag = Eigen::VectorXd::Constant(k, pilot);
+      if (!w.zero[i]) a_diag += w.cov_diag[i];
+      if (!w.zero[j]) a_diag += w.cov_diag[j];
+      a_diag = a_diag.cwiseInverse();
+      const Eigen::VectorXd av = a_diag.cwiseProduct(delta);
+      log_det_a = a_diag.array().log().sum();
+      m2 = delta.dot(av);
+      tr_a2 = a_diag.squaredNorm();
+      ata_a = av.dot(a_diag.cwiseProduct(av));
+      tr_a = a_diag.sum();
+      ata = av.squaredNorm();
+    } else {
+      Eigen::MatrixXd s = w.cov[i] + w.cov[j];
+      s.diagonal().array() += pilot;
+      Eigen::LLT<Eigen::MatrixXd> llt(s);
+      const Eigen::MatrixXd a = llt.solve(Eigen::MatrixXd::Identity(k, k));
+      double log_det_s = 0.0;
+      const Eigen::MatrixXd l = llt.matrixL();
+      for (Eigen::Index q = 0; q < k; ++q) log_det_s += 2.0 * std::log(l(q, q));
+      log_det_a = -log_det_s;
+      const Eigen::VectorXd av = a * delta;
+      m2 = delta.dot(av);
+      tr_a2 = a.squaredNorm();
+      ata_a = av.dot(a * av);
+      tr_a = a.trace();
+      ata = av.squaredNorm();
     }
+    const double phi = std::exp(-0.5 * kd * log2pi + 0.5 * log_det_a - 0.5 * m2);
+    const double bracket = 2.0 * (tr_a2 - 2.0 * ata_a) + (tr_a - ata) * (tr_a - ata);
+    return phi * bracket;
+  });
+}
+
+// psi_6 = int |grad Lap p|^2 dx = -sum_ij a_i a_j Lap^3 N(D; 0, S_ij), S_ij = S_i + S_j + pilot I,
+// in the diagonal approximation of S_ij (it only sets the pilot of psi_4). With u_l = D_l^2 / s_l,
+// e2 = (u-1)/s, e4 = (u^2-6u+3)/s^2, e6 = (u^3-15u^2+45u-15)/s^3 per dimension (even Hermite
+// polynomials), Lap^3 = phi [sum e6 + 3 (sum e4 sum e2 - sum e4 e2) + (sum e2)^3
+// - 3 sum e2 sum e2^2 + 2 sum e2^3] (the multinomial expansion of (sum_l d^2/dx_l^2)^3).
+double Psi6Diagonal(const Whitened& w, double pilot) {
+  const Eigen::Index k = w.k;
+  const double kd = static_cast<double>(k);
+  const double log2pi = std::log(2.0 * std::numbers::pi);
+  return -SumOverPairs(w, [&](std::size_t i, std::size_t j) {
+    double log_phi = -0.5 * kd * log2pi;
+    double p1 = 0, q2 = 0, q3 = 0, r4 = 0, c = 0, r6 = 0;
+    for (Eigen::Index l = 0; l < k; ++l) {
+      double s = pilot;
+      if (!w.zero[i]) s += w.cov_diag[i](l);
+      if (!w.zero[j]) s += w.cov_diag[j](l);
+      const double dl = w.mu[i](l) - w.mu[j](l);
+      const double u = dl * dl / s;
+      log_phi += -0.5 * std::log(s) - 0.5 * u;
+      const double e2 = (u - 1.0) / s;
+      const double e4 = (u * u - 6.0 * u + 3.0) / (s * s);
+      const double e6 = (u * u * u - 15.0 * u * u + 45.0 * u - 15.0) / (s * s * s);
+      p1 += e2;
+      q2 += e2 * e2;
+      q3 += e2 * e2 * e2;
+      r4 += e4;
+      c += e4 * e2;
+      r6 += e6;
+    }
+    const double lap3 = r6 + 3.0 * (r4 * p1 - c) + p1 * p1 * p1 - 3.0 * p1 * q2 + 2.0 * q3;
+    return std::exp(log_phi) * lap3;
+  });
+}
+
+}  // namespace
+
+Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps,
+                                double n_eff,
+                                BandwidthMethod method,
+                                BandwidthPilot pilot_rule,
+                                double singular_eigen_ratio,
+                                double low_sample_floor,
+                                Eigen::MatrixXd* null_projector) {
+  const Eigen::Index d = comps.front().mean.size();
+  const Whitened w = Whiten(comps, n_eff, singular_eigen_ratio);
+  if (null_projector != nullptr)
+    *null_projector = Eigen::MatrixXd::Identity(d, d) - w.u * w.u.transpose();
+  if (w.k == 0) return Eigen::MatrixXd::Zero(d, d);
+  const double kd = static_cast<double>(w.k);
+  const double nn = std::max(n_eff, 1.0);
+  const double pi = std::numbers::pi;
+  const double silverman = std::pow(4.0 / ((kd + 2.0) * nn), 2.0 / (kd + 4.0));
+  double pilot = 0.0;
+  if (pilot_rule == BandwidthPilot::kNormalReference) {
+    // Kristan et al. 2011 eq. 15: p approximated by the sample model convolved with Silverman's
+    // bandwidth G = g I (whitened), so each factor of a pair carries G: 2G in A of eq. 14.
+    pilot = 2.0 * silverman;
+  } else {
+    // Two-stage direct plug-in (Wand & Jones 1995 §3.6.1, Sheather & Jones 1991; spherical
+    // multivariate form of Wand & Jones 1994), evaluated on the sample model. The pilot variance
+    // g^2 of psi_4 is the one whose self-term bias N^-1 Lap^2 phi_g(0) cancels the smoothing bias
+    // -(g^2/2) psi_6: g^{d+6} = 2 d (d+2) (2 pi)^{-d/2} / (N psi_6). psi_6 is estimated with the
+    // analogous pilot from the normal reference psi_8 = (4 pi)^{-d/2} d(d+2)(d+4)(d+6)/16 of
+    // N(0, I): g_6^{d+8} = 2 d(d+2)(d+4)(2 pi)^{-d/2} / (N psi_8) = 32 2^{d/2} / (N (d+6)).
+    const double g6_sq =
+        std::pow(32.0 * std::pow(2.0, kd / 2.0) / (nn * (kd + 6.0)), 2.0 / (kd + 8.0));
+    double psi6 = Psi6Diagonal(w, g6_sq);
+    const double psi6_normal = std::pow(4.0 * pi, -kd / 2.0) * kd * (kd + 2.0) * (kd + 4.0) / 8.0;
+    if (!(psi6 > 0.0) || !std::isfinite(psi6)) psi6 = psi6_normal;
+    pilot = std::pow(2.0 * kd * (kd + 2.0) * std::pow(2.0 * pi, -kd / 2.0) / (nn * psi6),
+                     2.0 / (kd + 6.0));
   }
+  const double r = Psi4(w, pilot, method);
   // AMISE optimum for H = h^2 F (Wand & Jones 1995 §4.3, eq. 4.17 with R(K) = (4 pi)^{-d/2}):
   // h^{d+4} = d / ((4 pi)^{d/2} N R).
   double h2 = 0.0;
   if (r > 0.0 && std::isfinite(r)) {
-    const double log_h = (std::log(kd) - 0.5 * kd * std::log(4.0 * std::numbers::pi) -
-                          std::log(nn) - std::log(r)) /
-                         (kd + 4.0);
+    const double log_h =
+        (std::log(kd) - 0.5 * kd * std::log(4.0 * pi) - std::log(nn) - std::log(r)) / (kd + 4.0);
     h2 = std::exp(2.0 * log_h);
   } else {
     h2 = silverman;
@@ -288,7 +399,7 @@ Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_ef
   // the point components and h collapses (the okde-java failure on wine and breast cancer); h^2 is
   // kept above min(1, low_sample_floor (k+2)/N) times Silverman's h^2, which fades out as N grows.
   h2 = std::max(h2, std::min(1.0, low_sample_floor * (kd + 2.0) / nn) * silverman);
-  return h2 * u * lam.asDiagonal() * u.transpose();
+  return h2 * w.u * w.lambda.asDiagonal() * w.u.transpose();
 }
 
 }  // namespace internal
@@ -296,9 +407,13 @@ Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_ef
 void OnlineKde::RefreshBandwidth() {
   if (components_.empty()) return;
   Eigen::MatrixXd p0;
-  Eigen::MatrixXd h = internal::PluginBandwidth(components_, n_eff_, options_.bandwidth_method,
+  Eigen::MatrixXd h = internal::PluginBandwidth(components_,
+                                                n_eff_,
+                                                options_.bandwidth_method,
+                                                options_.bandwidth_pilot,
                                                 options_.singular_eigen_ratio,
-                                                options_.low_sample_floor, &p0);
+                                                options_.low_sample_floor,
+                                                &p0);
   Eigen::MatrixXd ref;
   if (reference_cov_.size() > 0) {
     ref = reference_cov_;
@@ -327,8 +442,8 @@ void OnlineKde::CompressNow(const NegativeModelFn& negative) {
   NegativeModel neg;
   if (negative) neg = negative();
   const int before = num_components();
-  components_ = internal::CompressComponents(components_, bandwidth_, options_,
-                                             neg.density.empty() ? nullptr : &neg);
+  components_ = internal::CompressComponents(
+      components_, bandwidth_, options_, neg.density.empty() ? nullptr : &neg);
   ++stats_.compressions;
   stats_.last_before = before;
   stats_.last_after = num_components();
@@ -397,20 +512,23 @@ Result<double> OnlineKde::Evaluate(const Eigen::VectorXd& x) const {
 namespace internal {
 
 json::Json OptionsToJson(const OnlineKdeOptions& o) {
-  return {{"compression_threshold", o.compression_threshold},
-          {"discrimination_threshold", o.discrimination_threshold},
-          {"component_budget", o.component_budget},
-          {"min_components", o.min_components},
-          {"forgetting", o.forgetting},
-          {"bandwidth_method", o.bandwidth_method == BandwidthMethod::kExact ? "exact" : "diagonal"},
-          {"em_shortcut", o.em_shortcut},
-          {"em_mahalanobis_sq", o.em_mahalanobis_sq},
-          {"revitalize", o.revitalize},
-          {"null_regularizer", o.null_regularizer},
-          {"ridge_regularizer", o.ridge_regularizer},
-          {"singular_eigen_ratio", o.singular_eigen_ratio},
-          {"low_sample_floor", o.low_sample_floor},
-          {"default_variance", o.default_variance}};
+  return {
+      {"compression_threshold", o.compression_threshold},
+      {"discrimination_threshold", o.discrimination_threshold},
+      {"component_budget", o.component_budget},
+      {"min_components", o.min_components},
+      {"forgetting", o.forgetting},
+      {"bandwidth_method", o.bandwidth_method == BandwidthMethod::kExact ? "exact" : "diagonal"},
+      {"bandwidth_pilot",
+       o.bandwidth_pilot == BandwidthPilot::kTwoStage ? "two_stage" : "normal_reference"},
+      {"em_shortcut", o.em_shortcut},
+      {"em_mahalanobis_sq", o.em_mahalanobis_sq},
+      {"revitalize", o.revitalize},
+      {"null_regularizer", o.null_regularizer},
+      {"ridge_regularizer", o.ridge_regularizer},
+      {"singular_eigen_ratio", o.singular_eigen_ratio},
+      {"low_sample_floor", o.low_sample_floor},
+      {"default_variance", o.default_variance}};
 }
 
 Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& ow) {
@@ -433,6 +551,19 @@ Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& o
     return InvalidData(fmt::format("bandwidth_method \"{}\"; expected \"exact\" or \"diagonal\"",
                                    text::Printable(method)),
                        {ow.file, ow.line, ow.column, json::Field(ow.field, "bandwidth_method")});
+  }
+  // Files written before the pilot was an option used the normal-reference pilot.
+  o.bandwidth_pilot = BandwidthPilot::kNormalReference;
+  if (jo.contains("bandwidth_pilot")) {
+    CURIO_ASSIGN_OR_RETURN(std::string pilot, json::GetString(jo, "bandwidth_pilot", ow));
+    if (pilot == "two_stage") {
+      o.bandwidth_pilot = BandwidthPilot::kTwoStage;
+    } else if (pilot != "normal_reference") {
+      return InvalidData(
+          fmt::format("bandwidth_pilot \"{}\"; expected \"two_stage\" or \"normal_reference\"",
+                      text::Printable(pilot)),
+          {ow.file, ow.line, ow.column, json::Field(ow.field, "bandwidth_pilot")});
+    }
   }
   CURIO_ASSIGN_OR_RETURN(o.em_shortcut, json::GetBool(jo, "em_shortcut", ow));
   CURIO_ASSIGN_OR_RETURN(o.em_mahalanobis_sq, json::GetNumber(jo, "em_mahalanobis_sq", ow));
@@ -460,19 +591,24 @@ json::Json OnlineKde::ToJson() const {
   j["budget"] = budget_;
   j["initial_budget"] = initial_budget_;
   j["bandwidth"] = ToJsonArray(bandwidth_);
-  j["reference_cov"] = reference_cov_.size() > 0 ? ToJsonArray(reference_cov_) : json::Json::array();
+  j["reference_cov"] =
+      reference_cov_.size() > 0 ? ToJsonArray(reference_cov_) : json::Json::array();
   json::Json comps = json::Json::array();
   for (const Component& c : components_) {
-    json::Json jc = {{"weight", c.weight}, {"mean", ToJsonArray(c.mean)}, {"cov", ToJsonArray(c.cov)}};
+    json::Json jc = {
+        {"weight", c.weight}, {"mean", ToJsonArray(c.mean)}, {"cov", ToJsonArray(c.cov)}};
     json::Json det = json::Json::array();
     for (const Gaussian& g : c.detail)
-      det.push_back({{"weight", g.weight}, {"mean", ToJsonArray(g.mean)}, {"cov", ToJsonArray(g.cov)}});
+      det.push_back(
+          {{"weight", g.weight}, {"mean", ToJsonArray(g.mean)}, {"cov", ToJsonArray(g.cov)}});
     jc["detail"] = std::move(det);
     comps.push_back(std::move(jc));
   }
   j["components"] = std::move(comps);
-  j["stats"] = {{"compressions", stats_.compressions}, {"revitalised", stats_.revitalised},
-                {"last_before", stats_.last_before}, {"last_after", stats_.last_after}};
+  j["stats"] = {{"compressions", stats_.compressions},
+                {"revitalised", stats_.revitalised},
+                {"last_before", stats_.last_before},
+                {"last_after", stats_.last_after}};
   return j;
 }
 
@@ -486,9 +622,10 @@ Result<OnlineKde> OnlineKde::FromJson(const json::Json& j, const Location& where
                        {where.file, where.line, where.column, json::Field(where.field, "format")});
   CURIO_ASSIGN_OR_RETURN(std::int64_t version, json::GetInteger(j, "version", where));
   if (version != kFormatVersion)
-    return Unsupported(fmt::format("online KDE format version {}; this build reads version {}",
-                                   version, kFormatVersion),
-                       {where.file, where.line, where.column, json::Field(where.field, "version")});
+    return Unsupported(
+        fmt::format(
+            "online KDE format version {}; this build reads version {}", version, kFormatVersion),
+        {where.file, where.line, where.column, json::Field(where.field, "version")});
   CURIO_ASSIGN_OR_RETURN(std::int64_t dim64, json::GetInteger(j, "dim", where));
   if (dim64 < 1 || dim64 > 100000)
     return InvalidData(fmt::format("dim = {}; must be in [1, 100000]", dim64),
@@ -512,8 +649,9 @@ Result<OnlineKde> OnlineKde::FromJson(const json::Json& j, const Location& where
   }
   CURIO_ASSIGN_OR_RETURN(const json::Json* jc, json::Member(j, "components", where));
   if (!jc->is_array())
-    return InvalidData(fmt::format("expected array, got {}", json::TypeName(*jc)),
-                       {where.file, where.line, where.column, json::Field(where.field, "components")});
+    return InvalidData(
+        fmt::format("expected array, got {}", json::TypeName(*jc)),
+        {where.file, where.line, where.column, json::Field(where.field, "components")});
   for (std::size_t i = 0; i < jc->size(); ++i) {
     Location cw = where;
     cw.field = json::Field(where.field, fmt::format("components[{}]", i));

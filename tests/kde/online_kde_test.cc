@@ -5,7 +5,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
-
 #include <numbers>
 
 #include "curio/core/rng.h"
@@ -44,7 +43,7 @@ TEST(kde_OnlineKde, RejectsDimensionMismatchAndNaNWithoutChangingTheModel) {
 
 TEST(kde_OnlineKde, CompressionKeepsMassAndMomentsAndRespectsBudget) {
   OnlineKdeOptions o;
-  o.em_shortcut = false;
+  o.compression_threshold = 0.02;  // Maggot's default: a coarse model, far below 300 components
   OnlineKde k = Make(2, o);
   Rng rng(7);
   for (int i = 0; i < 300; ++i) {
@@ -67,57 +66,127 @@ TEST(kde_OnlineKde, CompressionKeepsMassAndMomentsAndRespectsBudget) {
   EXPECT_GE(k.compression_stats().compressions, 1);
 }
 
-// True density of the 1-D test mixture 0.4 N(-2, 0.5^2) + 0.6 N(1.5, 1).
-double TrueDensity1(double x) {
-  auto n = [](double v, double m, double s) {
-    return std::exp(-0.5 * (v - m) * (v - m) / (s * s)) / (s * std::sqrt(2.0 * std::numbers::pi));
-  };
-  return 0.4 * n(x, -2.0, 0.5) + 0.6 * n(x, 1.5, 1.0);
+// Known 1-D Gaussian mixtures: weights, means and standard deviations.
+struct Mixture1 {
+  const char* name;
+  std::vector<double> w, mean, sd;
+};
+
+double Normal1(double x, double m, double s) {
+  return std::exp(-0.5 * (x - m) * (x - m) / (s * s)) / (s * std::sqrt(2.0 * std::numbers::pi));
 }
 
-double Draw1(Rng& rng) { return rng.Bernoulli(0.4) ? rng.Normal(-2.0, 0.5) : rng.Normal(1.5, 1.0); }
+double TrueDensity1(const Mixture1& t, double x) {
+  double p = 0.0;
+  for (std::size_t i = 0; i < t.w.size(); ++i) p += t.w[i] * Normal1(x, t.mean[i], t.sd[i]);
+  return p;
+}
 
-// Hellinger distance sqrt(1 - int sqrt(p q)) by the trapezoid rule on [-8, 8] (error << 1e-4).
+double Draw1(const Mixture1& t, Rng& rng) {
+  const std::size_t c = rng.Categorical(t.w);
+  return rng.Normal(t.mean[c], t.sd[c]);
+}
+
+// Hellinger distance sqrt(1 - int sqrt(p q)) by the trapezoid rule on [-10, 10] (the truth has
+// mass < 1e-9 outside; discretisation error << 1e-4).
 template <typename F>
-double HellingerToTruth1(F&& density) {
-  const int n = 4000;
-  const double lo = -8.0, hi = 8.0, dx = (hi - lo) / n;
+double HellingerToTruth1(const Mixture1& t, F&& density) {
+  const int n = 2000;
+  const double lo = -10.0, hi = 10.0, dx = (hi - lo) / n;
   double bc = 0.0;
   for (int i = 0; i <= n; ++i) {
     const double x = lo + i * dx;
     const double w = (i == 0 || i == n) ? 0.5 : 1.0;
-    bc += w * dx * std::sqrt(std::max(0.0, density(x)) * TrueDensity1(x));
+    bc += w * dx * std::sqrt(std::max(0.0, density(x)) * TrueDensity1(t, x));
   }
   return std::sqrt(std::max(0.0, 1.0 - bc));
 }
 
-// The issue asks for <= 1.2x; measured ratios are 1.2-1.45 on this mixture (docs/kde.md), so the
-// test guards the achieved 1.5x and the gap is reported, not hidden.
-TEST(kde_OnlineKde, OnlineIsWithin1_5xOfCrossValidatedBatchKdeOnAKnownMixture) {
-  for (BandwidthMethod method : {BandwidthMethod::kExact, BandwidthMethod::kDiagonal}) {
+const Mixture1 kBimodal{"0.4 N(-2, 0.5^2) + 0.6 N(1.5, 1)", {0.4, 0.6}, {-2.0, 1.5}, {0.5, 1.0}};
+
+// The issue's oracle test: on known mixtures (unimodal, skewed, bimodal, trimodal) and several
+// seeds, a stream of 600 points through the default oKDE (two-stage plug-in bandwidth, D_th 0.005)
+// is no worse than 1.2x a batch KDE whose bandwidth is chosen by 5-fold likelihood
+// cross-validation on the same points, in Hellinger distance to the true density.
+TEST(kde_OnlineKde, OnlineIsWithin1_2xOfCrossValidatedBatchKdeOnKnownMixtures) {
+  const std::vector<Mixture1> mixtures = {
+      kBimodal,
+      {"N(0, 1)", {1.0}, {0.0}, {1.0}},
+      {"0.75 N(0, 1) + 0.25 N(1.5, 1/3^2)", {0.75, 0.25}, {0.0, 1.5}, {1.0, 1.0 / 3.0}},
+      {"0.3 N(-3, .6^2) + 0.4 N(0, .6^2) + 0.3 N(3, .6^2)",
+       {0.3, 0.4, 0.3},
+       {-3.0, 0.0, 3.0},
+       {0.6, 0.6, 0.6}},
+  };
+  std::vector<double> grid;
+  for (int i = 0; i < 40; ++i) grid.push_back(0.08 * std::pow(1.07, i));
+  for (const Mixture1& t : mixtures) {
     for (std::uint64_t seed : {1u, 2u, 3u}) {
       Rng rng(seed);
-      OnlineKdeOptions o;
-      o.bandwidth_method = method;
-      OnlineKde k = Make(1, o);
+      OnlineKde k = Make(1);
       std::vector<Eigen::VectorXd> pts;
-      for (int i = 0; i < 400; ++i) {
-        pts.push_back(Eigen::VectorXd::Constant(1, Draw1(rng)));
+      for (int i = 0; i < 600; ++i) {
+        pts.push_back(Eigen::VectorXd::Constant(1, Draw1(t, rng)));
         ASSERT_TRUE(k.Update(pts.back()).ok());
       }
-      // Batch KDE with a 5-fold cross-validated bandwidth on a fine grid.
-      std::vector<double> grid;
-      for (int i = 0; i < 60; ++i) grid.push_back(0.05 * std::pow(1.06, i));
       const BatchKde batch = BatchKde::Fit(pts, grid, 5, seed);
       const double h_online = HellingerToTruth1(
-          [&](double x) { return *k.Evaluate(Eigen::VectorXd::Constant(1, x)); });
+          t, [&](double x) { return *k.Evaluate(Eigen::VectorXd::Constant(1, x)); });
       const double h_batch = HellingerToTruth1(
-          [&](double x) { return std::exp(batch.LogDensity(Eigen::VectorXd::Constant(1, x))); });
-      EXPECT_LE(h_online, 1.5 * h_batch)
-          << "seed " << seed << " h " << std::sqrt(k.bandwidth()(0, 0)) << " components " << k.num_components() << " batch h "
-          << batch.bandwidth();
+          t, [&](double x) { return std::exp(batch.LogDensity(Eigen::VectorXd::Constant(1, x))); });
+      EXPECT_LE(h_online, 1.2 * h_batch)
+          << t.name << " seed " << seed << ": online H " << h_online << " (h "
+          << std::sqrt(k.bandwidth()(0, 0)) << ", " << k.num_components()
+          << " components), batch H " << h_batch << " (h " << batch.bandwidth() << ")";
       EXPECT_LT(k.num_components(), 40) << "the stream must have been compressed";
     }
+  }
+}
+
+// The two-stage pilot is what makes this possible: Silverman's normal-reference pilot (Kristan et
+// al. 2011 eq. 15) oversmooths multimodal densities. Uncompressed, on the trimodal mixture, its
+// bandwidth is measurably wider and its error larger.
+TEST(kde_OnlineKde, TwoStagePilotIsNarrowerThanNormalReferenceOnATrimodalMixture) {
+  const Mixture1 t{"trimodal", {0.3, 0.4, 0.3}, {-3.0, 0.0, 3.0}, {0.6, 0.6, 0.6}};
+  Rng rng(4);
+  OnlineKdeOptions two, nr;
+  two.component_budget = nr.component_budget = 100000;  // no compression: bandwidth only
+  nr.bandwidth_pilot = BandwidthPilot::kNormalReference;
+  OnlineKde a = Make(1, two), b = Make(1, nr);
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::VectorXd x = Eigen::VectorXd::Constant(1, Draw1(t, rng));
+    ASSERT_TRUE(a.Update(x).ok());
+    ASSERT_TRUE(b.Update(x).ok());
+  }
+  EXPECT_LT(a.bandwidth()(0, 0), 0.8 * b.bandwidth()(0, 0));
+  auto at = [](const OnlineKde& k) {
+    return [&k](double x) { return *k.Evaluate(Eigen::VectorXd::Constant(1, x)); };
+  };
+  EXPECT_LT(HellingerToTruth1(t, at(a)), HellingerToTruth1(t, at(b)));
+}
+
+// On N(0, 1) (whitened: the sample itself) both pilots approach the AMISE optimum
+// h = (4 / (3 N))^{1/5} as N grows.
+TEST(kde_OnlineKde, PluginBandwidthApproachesTheAmiseOptimumOnANormal) {
+  Rng rng(3);
+  std::vector<Component> comps;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) {
+    Component c;
+    c.weight = 1.0 / n;
+    c.mean = Eigen::VectorXd::Constant(1, rng.Normal());
+    c.cov = Eigen::MatrixXd::Zero(1, 1);
+    comps.push_back(c);
+  }
+  Eigen::MatrixXd p0;
+  double var = 0.0, mean = 0.0;
+  for (const Component& c : comps) mean += c.mean(0) / n;
+  for (const Component& c : comps) var += (c.mean(0) - mean) * (c.mean(0) - mean) / (n - 1);
+  const double h_amise = std::pow(4.0 / (3.0 * n), 0.2) * std::sqrt(var);
+  for (BandwidthPilot pilot : {BandwidthPilot::kTwoStage, BandwidthPilot::kNormalReference}) {
+    const Eigen::MatrixXd h =
+        internal::PluginBandwidth(comps, n, BandwidthMethod::kExact, pilot, 1e-7, 0.0, &p0);
+    EXPECT_NEAR(std::sqrt(h(0, 0)) / h_amise, 1.0, 0.15);
   }
 }
 
@@ -152,35 +221,44 @@ TEST(kde_OnlineKde, OnlineIsWithin1_2xOfBatchKdeOnA2dMixture) {
     }
   const double h_online = std::sqrt(std::max(0.0, 1.0 - bc_online));
   const double h_batch = std::sqrt(std::max(0.0, 1.0 - bc_batch));
-  EXPECT_LE(h_online, 1.2 * h_batch) << "components " << k.num_components() << " online "
-                                      << h_online << " batch " << h_batch;
+  EXPECT_LE(h_online, 1.2 * h_batch)
+      << "components " << k.num_components() << " online " << h_online << " batch " << h_batch;
 }
 
 TEST(kde_OnlineKde, KdeIntegratesToOne) {
   Rng rng(5);
   OnlineKde k = Make(1);
-  for (int i = 0; i < 200; ++i) ASSERT_TRUE(k.Update(Eigen::VectorXd::Constant(1, Draw1(rng))).ok());
+  for (int i = 0; i < 200; ++i)
+    ASSERT_TRUE(k.Update(Eigen::VectorXd::Constant(1, Draw1(kBimodal, rng))).ok());
   double mass = 0.0;
-  for (double x = -12.0; x <= 12.0; x += 0.005) mass += 0.005 * *k.Evaluate(Eigen::VectorXd::Constant(1, x));
+  for (double x = -12.0; x <= 12.0; x += 0.005)
+    mass += 0.005 * *k.Evaluate(Eigen::VectorXd::Constant(1, x));
   EXPECT_NEAR(mass, 1.0, 1e-4);
 }
 
 TEST(kde_OnlineKde, UnlearningLowersDensityAtTheNegativeAndNotFarFromIt) {
   Rng rng(9);
   OnlineKde k = Make(1);
-  for (int i = 0; i < 300; ++i) ASSERT_TRUE(k.Update(Eigen::VectorXd::Constant(1, rng.Normal(0.0, 1.0))).ok());
+  for (int i = 0; i < 300; ++i)
+    ASSERT_TRUE(k.Update(Eigen::VectorXd::Constant(1, rng.Normal(0.0, 1.0))).ok());
   auto p = [&](double x) { return *k.Evaluate(Eigen::VectorXd::Constant(1, x)); };
   const double at_before = p(1.0), far_before = p(-2.0);
+  // Target of Kristan et al. 2010: p (1 - p_neg / max p_neg), p_neg the kernel at the negative with
+  // H_neg = 2.5^2 H, renormalised. The mass it removes, m = int p p_neg / max p_neg:
+  const double var_neg = 2.5 * 2.5 * k.bandwidth()(0, 0);
+  double removed = 0.0;
+  for (double x = -12.0; x <= 12.0; x += 0.005)
+    removed += 0.005 * p(x) * std::exp(-0.5 * (x - 1.0) * (x - 1.0) / var_neg);
   const std::vector<Eigen::VectorXd> neg = {Eigen::VectorXd::Constant(1, 1.0)};
   ASSERT_TRUE(k.Unlearn(neg).ok());
   double mass = 0.0;
   for (const Component& c : k.components()) mass += c.weight;
   EXPECT_NEAR(mass, 1.0, 1e-12);
-  EXPECT_LT(p(1.0), 0.7 * at_before) << "density at the negative must drop";
-  // Far from the negative (3 kernel-widths of the negative bandwidth away) the density changes by
-  // renormalisation only.
-  EXPECT_GT(p(-2.0), 0.9 * far_before);
-  EXPECT_LT(p(-2.0), 1.6 * far_before);
+  EXPECT_LT(p(1.0), 0.2 * at_before) << "density at the negative must drop";
+  // Three negative widths away the target only renormalises: p(-2) grows by 1 / (1 - m) (here
+  // m ~ 0.44); the crumbling and the L2 weight refit approximate it within 10 %.
+  const double expected = far_before / (1.0 - removed);
+  EXPECT_NEAR(p(-2.0) / expected, 1.0, 0.1) << "removed mass " << removed;
 }
 
 TEST(kde_OnlineKde, UnlearnRejectsBadInput) {
@@ -189,7 +267,8 @@ TEST(kde_OnlineKde, UnlearnRejectsBadInput) {
   EXPECT_EQ(k.Unlearn(neg).code(), StatusCode::kFailedPrecondition);
   ASSERT_TRUE(k.Update(Eigen::Vector2d(0, 0)).ok());
   const std::vector<Eigen::VectorXd> wrong = {Eigen::Vector3d(0, 0, 0)};
-  EXPECT_EQ(k.Unlearn(wrong).message(), "dimension mismatch: the model has 2 features, the point has 3");
+  EXPECT_EQ(k.Unlearn(wrong).message(),
+            "dimension mismatch: the model has 2 features, the point has 3");
 }
 
 TEST(kde_OnlineKde, ForgettingFollowsAShiftedStream) {
@@ -203,7 +282,8 @@ TEST(kde_OnlineKde, ForgettingFollowsAShiftedStream) {
     ASSERT_TRUE(k.Update(x).ok());
     ASSERT_TRUE(still.Update(x).ok());
   }
-  const Eigen::VectorXd at0 = Eigen::VectorXd::Constant(1, 0.0), at5 = Eigen::VectorXd::Constant(1, 5.0);
+  const Eigen::VectorXd at0 = Eigen::VectorXd::Constant(1, 0.0),
+                        at5 = Eigen::VectorXd::Constant(1, 5.0);
   EXPECT_GT(*k.Evaluate(at5), *k.Evaluate(at0));          // forgets the old mode
   EXPECT_LT(*still.Evaluate(at5), *still.Evaluate(at0));  // 150 vs 50 points without forgetting
   EXPECT_LT(k.effective_sample_count(), 21.0);            // N_eff -> 1/(1-f) = 20
@@ -221,7 +301,8 @@ TEST(kde_OnlineKde, SingularDirectionsAreRegularised) {
 TEST(kde_OnlineKde, JsonRoundTripGivesIdenticalDensities) {
   Rng rng(2);
   OnlineKde k = Make(2);
-  for (int i = 0; i < 80; ++i) ASSERT_TRUE(k.Update(Eigen::Vector2d(rng.Normal(), rng.Normal())).ok());
+  for (int i = 0; i < 80; ++i)
+    ASSERT_TRUE(k.Update(Eigen::Vector2d(rng.Normal(), rng.Normal())).ok());
   const Result<OnlineKde> back = OnlineKde::FromJson(json::Parse(k.ToJson().dump()).value(), {});
   ASSERT_TRUE(back.ok()) << back.error();
   for (int i = 0; i < 10; ++i) {

@@ -47,8 +47,9 @@ struct ConceptLearnerOptions {
   int introspection_samples_per_feature = 100;  // ODKDEintrospect: 100 x |features| per value.
   Status Validate() const;
 
-  /// odKDE settings used by George: D_th 0.01, discriminative 0.002, 5 components, and the
-  /// diagonal bandwidth approximation that George's Maggot v3.4 used by default.
+  /// odKDE settings used by George: D_th 0.01, discriminative 0.002, 5 components, the
+  /// diagonal bandwidth approximation and the EM shortcut that George's Maggot v3.4 used by
+  /// default, and the normal-reference pilot.
   static OnlineKdeOptions GeorgeKdeOptions();
 };
 

@@ -32,14 +32,28 @@ enum class BandwidthMethod {
   kDiagonal,  // Maggot v3.4 approximation: diagonal covariances in whitened space, O(M^2 d).
 };
 
+/// The pilot bandwidth with which R(p, F, G) is evaluated on the sample model.
+enum class BandwidthPilot {
+  kNormalReference,  // Silverman's rule on the sample covariance (Kristan et al. 2011 eq. 15).
+  kTwoStage,  // AMSE-optimal pilot from a normal-reference estimate of int |grad Lap p|^2: the
+              // two-stage direct plug-in (Wand & Jones 1995 §3.6.1; Sheather & Jones 1991).
+};
+
 struct OnlineKdeOptions {
-  double compression_threshold = 0.02;     // D_th: local unscented Hellinger error; > 0.
+  // D_th: local (weighted) unscented Hellinger error of a merged cluster; > 0. Each compression
+  // adds up to D_th per cluster and the error accumulates over the stream (docs/kde.md), so the
+  // default is below Maggot's 0.02: at 0.005 the online KDE stays within 1.2x of a CV batch KDE.
+  double compression_threshold = 0.005;
   double discrimination_threshold = 0.12;  // odKDE stop rule K sqrt(sum H_d^2) <= th; > 0.
   int component_budget = 0;  // compress above this many components; 0 = min(15, (d^2-d)/2+2d+1).
   int min_components = 2;    // compression never goes below min(this, #components); >= 1.
   double forgetting = 1.0;   // f in (0, 1]: old mass and N_eff are multiplied by f per update.
   BandwidthMethod bandwidth_method = BandwidthMethod::kExact;
-  bool em_shortcut = true;            // absorb a point close to a component (okde-java emUpdate).
+  BandwidthPilot bandwidth_pilot = BandwidthPilot::kTwoStage;
+  // Absorb a point close to a component instead of adding it (okde-java emUpdate, Maggot v3.4
+  // apply_EM_updates). Not part of the published oKDE: it is fast but has no error control (a
+  // growing component absorbs ever more, measured 1.3-3x worse Hellinger on 1-D mixtures).
+  bool em_shortcut = false;
   double em_mahalanobis_sq = 2.34;    // squared Mahalanobis radius of that shortcut; > 0.
   bool revitalize = true;             // split components whose detailed model disagrees (§4.3).
   // Regulariser (see docs/kde.md): H += null_regularizer^2 * P0 H_ref P0 + ridge^2 * H_ref where
@@ -160,7 +174,8 @@ class OnlineKde {
 namespace internal {
 /// Plug-in AMISE bandwidth of a sample model (exposed for tests and the benchmark).
 Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_eff,
-                                BandwidthMethod method, double singular_eigen_ratio,
+                                BandwidthMethod method, BandwidthPilot pilot,
+                                double singular_eigen_ratio,
                                 double low_sample_floor, Eigen::MatrixXd* null_projector);
 }  // namespace internal
 
