@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
+
+#include <fmt/format.h>
 
 #include "curio/mln/grounding.h"
 #include "curio/mln/model.h"
@@ -164,6 +167,7 @@ TEST(MlnFixtures, EveryModelParsesOrIsRefusedPrecisely) {
   for (const auto& e : fs::recursive_directory_iterator(root)) files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::map<std::string, bool> model_ok;
+  std::vector<std::pair<std::string, std::string>> table;  // file -> outcome (the note's table)
   for (const fs::path& f : files) {
     if (f.extension() != ".mln") continue;
     const std::string rel = fs::relative(f, root).string();
@@ -173,11 +177,18 @@ TEST(MlnFixtures, EveryModelParsesOrIsRefusedPrecisely) {
     auto it = kRefused.find(rel);
     if (it == kRefused.end()) {
       EXPECT_TRUE(s.ok()) << rel << ": " << s;
+      table.emplace_back(rel, s.ok() ? fmt::format("parsed: {} predicates, {} formulas", m.predicates().size(), m.formulas().size())
+                                     : s.ToString());
       ++parsed;
     } else {
       ASSERT_FALSE(s.ok()) << rel;
       EXPECT_NE(s.ToString().find(it->second), std::string::npos) << rel << ": " << s;
-      EXPECT_NE(s.ToString().find(":"), std::string::npos);
+      // located: <file>:<line>:<column>: before the message
+      EXPECT_TRUE(std::regex_search(s.ToString(), std::regex(std::regex_replace(f.filename().string(), std::regex("\\."), "\\.") + ":[0-9]+:[0-9]+: ")))
+          << rel << ": " << s;
+      const std::string msg = s.ToString();
+      const std::size_t at = msg.find(f.filename().string());
+      table.emplace_back(rel, "refused: " + (at == std::string::npos ? msg : msg.substr(at)));
       ++refused;
     }
   }
@@ -202,8 +213,17 @@ TEST(MlnFixtures, EveryModelParsesOrIsRefusedPrecisely) {
       last = s.ToString();
     }
     EXPECT_TRUE(ok) << fs::relative(f, root).string() << ": " << last;
+    table.emplace_back(fs::relative(f, root).string(), ok ? "read" : last);
     ++dbs;
   }
+  for (const fs::path& f : files)
+    if (f.extension() == ".db" && std::none_of(table.begin(), table.end(), [&](const auto& row) { return row.first == fs::relative(f, root).string(); }))
+      table.emplace_back(fs::relative(f, root).string(), "not read: every model of its folder is refused");
+  std::sort(table.begin(), table.end());
+  fs::create_directories(CURIO_TEST_OUTPUT_DIR);
+  std::ofstream out(std::string(CURIO_TEST_OUTPUT_DIR) + "/fixture_table.md");
+  out << "| file | outcome |\n|---|---|\n";
+  for (const auto& [file, outcome] : table) out << "| " << file << " | " << outcome << " |\n";
   EXPECT_GE(parsed, 38);
   EXPECT_EQ(refused, static_cast<int>(kRefused.size()));
   EXPECT_GE(dbs, 50);
