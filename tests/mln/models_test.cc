@@ -48,11 +48,12 @@ TEST(MlnModels, LomrfDistributions) {
     for (const auto& [a, p] : u) EXPECT_NEAR(p, 0.5, 1e-12) << a;  // no clauses: isolated atoms
     auto b = RunModel(d + "binomial.mln", "", {"Heads"}, m);
     for (const auto& [a, p] : b) EXPECT_NEAR(p, kE / (1 + kE), m == Method::kAuto ? 1e-12 : 0.01) << a;
-    auto mult = RunModel(d + "multinomial.mln", "", {"Outcome"}, m, 5000);
+    auto mult = RunModel(d + "multinomial.mln", "", {"Outcome"}, m, 20000);
     ASSERT_EQ(mult.size(), 120u);
     double worst = 0;
     for (const auto& [a, p] : mult) worst = std::max(worst, std::fabs(p - 1.0 / 6.0));
-    EXPECT_LT(worst, m == Method::kAuto ? 1e-12 : 0.03);
+    EXPECT_LT(worst, m == Method::kAuto ? 1e-12 : 0.01);
+    if (m == Method::kMcSat) RecordProperty("multinomial_mcsat_worst", std::to_string(worst));
   }
 }
 
@@ -91,7 +92,7 @@ TEST(MlnModels, RockitExactModels) {
     for (Method m : {Method::kExact, Method::kMcSat}) {
       auto p = RunModel("rockit/exact/" + c.dir + "/rockit_model.mln", "rockit/exact/" + c.dir + "/rockit_evidence.db",
                    {"red", "box"}, m, 20000);
-      const double tol = m == Method::kExact ? 1e-9 : 0.015;
+      const double tol = m == Method::kExact ? 1e-9 : 0.01;
       for (const auto& [k, rb] : c.expect) {
         EXPECT_NEAR(p["red(" + k + ")"], rb.first, tol) << c.dir << " " << k;
         EXPECT_NEAR(p["box(" + k + ")"], rb.second, tol) << c.dir << " " << k;
