@@ -12,7 +12,8 @@ add_library(curio_session
   src/tutor.cc
   src/sim_world.cc
   src/simulate.cc
-  src/import.cc)
+  src/import.cc
+  src/replay.cc)
 add_library(curio::session ALIAS curio_session)
 # Only the agent's World interface (agent/include/curio/agent/world.h: plain structs and an
 # abstract class, no out-of-line code) is used, so session takes the header and not the library.

@@ -101,6 +101,16 @@ void Camera::Axes(Eigen::Vector3d* right, Eigen::Vector3d* down, Eigen::Vector3d
   *down = {-st * cp, -st * sp, -ct};
 }
 
+std::array<double, 16> Camera::Pose() const {
+  Eigen::Vector3d r, d, f;
+  Axes(&r, &d, &f);
+  // Columns: the camera axes in the base frame; translation: the optical centre. Rounded to 1e-9
+  // so that the manifest's text is the same on every machine.
+  auto q = [](double v) { return std::round(v * 1e9) / 1e9; };
+  return {q(r.x()), q(d.x()), q(f.x()), q(position.x()), q(r.y()), q(d.y()), q(f.y()), q(position.y()),
+          q(r.z()), q(d.z()), q(f.z()), q(position.z()), 0.0, 0.0, 0.0, 1.0};
+}
+
 PanTilt Camera::LookAt(const Eigen::Vector3d& p) const {
   const Eigen::Vector3d v = p - position;
   return {std::atan2(v.y(), v.x()), std::atan2(-v.z(), std::hypot(v.x(), v.y()))};

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -32,6 +33,43 @@ const TruthObject* Truth::FindObject(const std::string& id) const {
     if (o.id == id) return &o;
   return nullptr;
 }
+
+namespace {
+
+/// A frame's "pose": 16 finite numbers, a rigid transform (orthonormal rotation, last row 0 0 0 1).
+std::optional<std::array<double, 16>> ParsePose(internal::Fields& f) {
+  const json::Json* a = f.Array("pose", false);
+  if (a == nullptr) return std::nullopt;
+  if (a->size() != 16) {
+    f.Problem("pose", fmt::format("expected 16 numbers (a row-major 4x4 transform), got {}", a->size()));
+    return std::nullopt;
+  }
+  std::array<double, 16> m{};
+  for (std::size_t i = 0; i < 16; ++i) {
+    if (!(*a)[i].is_number() || !std::isfinite((*a)[i].get<double>())) {
+      f.Problem("pose", fmt::format("element {} is not a finite number", i));
+      return std::nullopt;
+    }
+    m[i] = (*a)[i].get<double>();
+  }
+  if (std::abs(m[12]) > 1e-9 || std::abs(m[13]) > 1e-9 || std::abs(m[14]) > 1e-9 ||
+      std::abs(m[15] - 1.0) > 1e-9) {
+    f.Problem("pose", "the last row must be 0 0 0 1");
+    return std::nullopt;
+  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      double dot = 0;  // columns of the rotation must be orthonormal
+      for (int k = 0; k < 3; ++k) dot += m[static_cast<std::size_t>(4 * k + r)] * m[static_cast<std::size_t>(4 * k + c)];
+      if (std::abs(dot - (r == c ? 1.0 : 0.0)) > 1e-3) {
+        f.Problem("pose", "the rotation part is not orthonormal (within 1e-3)");
+        return std::nullopt;
+      }
+    }
+  return m;
+}
+
+}  // namespace
 
 namespace internal {
 
@@ -106,6 +144,7 @@ Manifest ParseManifestInto(const json::Json& doc, const std::string& file, Probl
       e.depth = f.String("depth", false);
       e.color = f.String("color", false);
       e.cloud = f.String("cloud", false);
+      if (f.Has("pose")) e.pose = ParsePose(f);
       const bool pair = !e.depth.empty() || !e.color.empty();
       if (pair && (e.depth.empty() || e.color.empty()))
         f.Problem(e.depth.empty() ? "depth" : "color",
@@ -384,6 +423,11 @@ json::OrderedJson ToJson(const Manifest& m) {
     if (!f.depth.empty()) e["depth"] = f.depth;
     if (!f.color.empty()) e["color"] = f.color;
     if (!f.cloud.empty()) e["cloud"] = f.cloud;
+    if (f.pose) {
+      json::OrderedJson p = json::OrderedJson::array();
+      for (double v : *f.pose) p.push_back(v);
+      e["pose"] = std::move(p);
+    }
     frames.push_back(std::move(e));
   }
   j["frames"] = std::move(frames);

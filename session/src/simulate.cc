@@ -191,7 +191,7 @@ class ScriptedRun {
     CURIO_ASSIGN_OR_RETURN(agent::Observation obs, world_.Observe());
     if (obs.frame) {
       const RenderedFrame& f = *world_.last_frame();
-      CURIO_RETURN_IF_ERROR(writer_.AddFrame(obs.time, f.color, f.depth));
+      CURIO_RETURN_IF_ERROR(writer_.AddFrame(obs.time, f.color, f.depth, world_.camera().Pose()));
       FrameTruth ft = f.Truth(writer_.frame_count() - 1);
       ft.pan = std::round(obs.view.pan * 1e6) / 1e6;
       ft.tilt = std::round(obs.view.tilt * 1e6) / 1e6;

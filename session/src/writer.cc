@@ -37,7 +37,8 @@ Status RecordingWriter::CheckTime(double time) const {
 }
 
 Status RecordingWriter::AddFrame(double time, const perception3d::ColorImage& color,
-                                 const perception3d::DepthImage& depth) {
+                                 const perception3d::DepthImage& depth,
+                                 const std::optional<std::array<double, 16>>& pose) {
   CURIO_RETURN_IF_ERROR(CheckTime(time));
   const Intrinsics& k = manifest_.sensor.intrinsics;
   if (color.width != k.width || color.height != k.height || depth.width != k.width ||
@@ -56,6 +57,7 @@ Status RecordingWriter::AddFrame(double time, const perception3d::ColorImage& co
   e.time = time;
   e.depth = fmt::format("frames/{:06d}_depth.png", e.index);
   e.color = fmt::format("frames/{:06d}_color.png", e.index);
+  e.pose = pose;
   CURIO_RETURN_IF_ERROR(perception3d::WritePng((fs::path(dir_) / e.depth).string(), depth));
   CURIO_RETURN_IF_ERROR(perception3d::WritePng((fs::path(dir_) / e.color).string(), color));
   manifest_.frames.push_back(std::move(e));

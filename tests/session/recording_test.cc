@@ -6,6 +6,7 @@
 #include "../../session/src/json_lines.h"
 #include "curio/core/file.h"
 #include "curio/session/recording.h"
+#include "curio/session/world.h"
 #include "curio/session/writer.h"
 #include "test_util.h"
 
@@ -46,6 +47,34 @@ TEST(Recording, WriteReadRoundTrip) {
   const agent::RgbdFrame af = ToAgentFrame(*images, r->manifest.sensor.intrinsics, 2);
   EXPECT_EQ(af.rgb.size(), 8u * 6u * 3u);
   EXPECT_FLOAT_EQ(af.depth[5], 0.807f);
+}
+
+TEST(Recording, CameraPoseRoundTrip) {
+  const std::string dir = testing::FreshDir("pose");
+  SensorInfo sensor;
+  sensor.intrinsics = {5.0, 5.0, 3.5, 2.5, 8, 6};
+  auto w = RecordingWriter::Create(dir, sensor);
+  ASSERT_TRUE(w.ok()) << w.error();
+  perception3d::ColorImage color(8, 6);
+  perception3d::DepthImage depth(8, 6, 0.001);
+  Camera cam;
+  cam.view = {0.3, 0.6};
+  ASSERT_TRUE(w->AddFrame(0.0, color, depth, cam.Pose()).ok());
+  ASSERT_TRUE(w->AddFrame(0.5, color, depth).ok());
+  ASSERT_TRUE(w->Finish().ok());
+  auto r = ReadRecording(dir);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_TRUE(r->manifest.frames[0].pose.has_value());
+  EXPECT_FALSE(r->manifest.frames[1].pose.has_value());
+  // The pose maps the optical axis to the camera's forward direction and its centre to the mount.
+  const auto& m = *r->manifest.frames[0].pose;
+  Eigen::Vector3d right, down, forward;
+  cam.Axes(&right, &down, &forward);
+  EXPECT_NEAR(m[2], forward.x(), 1e-9);
+  EXPECT_NEAR(m[6], forward.y(), 1e-9);
+  EXPECT_NEAR(m[10], forward.z(), 1e-9);
+  EXPECT_NEAR(m[11], cam.position.z(), 1e-9);
+  EXPECT_EQ(m[15], 1.0);
 }
 
 TEST(Recording, WriterRefusesExistingRecordingAndBadFrames) {

@@ -79,6 +79,17 @@ TEST(Validate, TimestampsOutOfOrder) {
                              "after the previous frame's 0.5"}));
 }
 
+TEST(Validate, CameraPosesMustBeRigidTransforms) {
+  const ValidationReport r = Validate(Case("pose", "manifest.json", "manifest_bad_pose.json"));
+  EXPECT_EQ(Messages(r),
+            (std::vector<std::string>{
+                "manifest.json:13: field \"frames[0].pose\": expected 16 numbers (a row-major 4x4 "
+                "transform), got 15",
+                "manifest.json:15: field \"frames[1].pose\": the rotation part is not orthonormal "
+                "(within 1e-3)",
+                "manifest.json:17: field \"frames[2].pose\": element 3 is not a finite number"}));
+}
+
 TEST(Validate, ManifestFieldsAllReported) {
   const ValidationReport r = Validate(Case("fields", "manifest.json", "manifest_bad_fields.json"));
   EXPECT_EQ(Messages(r),

@@ -47,6 +47,10 @@ struct FrameEntry {
   std::string depth;  // 16-bit grey PNG, value * depth_scale = metres, 0 = no reading
   std::string color;  // 8-bit RGB PNG
   std::string cloud;  // organized PCD with x y z rgb(a); used when depth/color are empty
+  /// Optional camera pose when the frame was taken: the 4x4 transform (row-major) from the camera
+  /// optical frame (x right, y down, z forward) to the robot base frame (x forward, y left, z
+  /// up), metres — the robot's proprioception (pan-tilt state), not ground truth.
+  std::optional<std::array<double, 16>> pose;
 };
 
 struct Manifest {

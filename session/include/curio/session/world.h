@@ -78,6 +78,8 @@ struct Camera {
   PanTilt view;
   /// Camera axes in the base frame: right (x_c), down (y_c), forward (z_c).
   void Axes(Eigen::Vector3d* right, Eigen::Vector3d* down, Eigen::Vector3d* forward) const;
+  /// Camera-optical-to-base transform, row-major 4x4 (FrameEntry::pose).
+  std::array<double, 16> Pose() const;
   /// Pan-tilt that centres base-frame point `p` in the image.
   PanTilt LookAt(const Eigen::Vector3d& p) const;
   /// Projects a base-frame point; false when behind the camera.

@@ -5,6 +5,8 @@
 // Every file is written atomically (temp + fsync + rename); the manifest is written last by
 // Finish(), so a reader never sees a manifest that names missing files.
 
+#include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +31,8 @@ class RecordingWriter {
   /// Adds a frame as a 16-bit depth PNG + 8-bit colour PNG pair. Sizes must match the
   /// intrinsics and depth.metres_per_unit the sensor's depth_scale; `time` must increase.
   Status AddFrame(double time, const perception3d::ColorImage& color,
-                  const perception3d::DepthImage& depth);
+                  const perception3d::DepthImage& depth,
+                  const std::optional<std::array<double, 16>>& pose = std::nullopt);
   /// Adds a frame as an organized binary PCD.
   Status AddCloudFrame(double time, const perception3d::OrganizedCloud& cloud);
   void AddUtterance(Utterance utterance) { transcript_.push_back(std::move(utterance)); }
