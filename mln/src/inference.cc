@@ -296,6 +296,18 @@ class Sampler {
             Occ{static_cast<std::uint32_t>(i) | static_cast<std::uint32_t>(kind_[static_cast<std::size_t>(i)]) << 30, other};
       }
     }
+    // Within a literal's list: unit clauses first, then the other short ones by decreasing |w|,
+    // then the long ones, so that a rejected move finds the clause of M that blocks it early.
+    for (int l = 0; l < 2 * p.n; ++l)
+      std::stable_sort(occ_v_.begin() + ostart_v_[static_cast<std::size_t>(l)], occ_v_.begin() + ostart_v_[static_cast<std::size_t>(l) + 1],
+                       [&](const Occ& x, const Occ& y) {
+                         auto rank = [&](const Occ& oc) {
+                           const double w = oc.kind() == kHard ? std::numeric_limits<double>::infinity()
+                                                               : std::fabs(cells_[static_cast<std::size_t>(oc.clause())].weight);
+                           return std::pair<int, double>(oc.other == sentinel_false ? 0 : oc.other >= 0 ? 1 : 2, -w);
+                         };
+                         return rank(x) < rank(y);
+                       });
     ostart_ = ostart_v_.data();
     occ_ = occ_v_.data();
     atom_block_ = p.atom_block.data();
@@ -723,7 +735,8 @@ Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& option
   Marginals out;
   std::vector<std::int8_t> values = net.atom_value;
   int fixed = 0, live = 0;
-  CURIO_ASSIGN_OR_RETURN(std::vector<Problem> comps, internal::Decompose(net, values, &fixed, &live));
+  std::vector<int> absorbed;
+  CURIO_ASSIGN_OR_RETURN(std::vector<Problem> comps, internal::Decompose(net, values, &fixed, &live, &absorbed));
   out.summary.fixed_by_propagation = fixed;
   out.summary.live_clauses = live;
   out.summary.components = static_cast<int>(comps.size());
@@ -741,6 +754,7 @@ Result<Marginals> Infer(const GroundNetwork& net, const InferenceOptions& option
       }
       out.clause_probability[static_cast<std::size_t>(c)] = sat ? 1.0 : 0.0;
     }
+    for (int c : absorbed) out.clause_probability[static_cast<std::size_t>(c)] = 1.0;  // implied by blocks
   }
   {
     std::vector<char> in_comp(static_cast<std::size_t>(net.num_clauses()), 0);

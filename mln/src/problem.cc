@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <fmt/format.h>
 #include <numeric>
+#include <unordered_map>
 
 namespace curio::mln::internal {
 
@@ -43,7 +44,8 @@ struct UnionFind {
 }  // namespace
 
 Result<std::vector<Problem>> Decompose(const GroundNetwork& net, std::vector<std::int8_t>& values,
-                                       int* fixed_by_propagation, int* live_clauses) {
+                                       int* fixed_by_propagation, int* live_clauses,
+                                       std::vector<int>* absorbed_clauses) {
   const int na = net.num_atoms();
   const int nc = net.num_clauses();
   auto cb = [&](int c) { return net.clause_start[static_cast<std::size_t>(c)]; };
@@ -110,10 +112,71 @@ Result<std::vector<Problem>> Decompose(const GroundNetwork& net, std::vector<std
     }
   }
   if (fixed_by_propagation) *fixed_by_propagation = fixed;
+  // ---- exactly-one sets written as clauses ----
+  // A hard clause a1 v ... v ak of free positive literals whose atoms are pairwise excluded by
+  // hard clauses !ai v !aj is the block {a1..ak} (EXIST x P(x) with P(x) ^ P(y) => x = y, the
+  // binding_hard form): the samplers then swap and draw the block as one variable instead of
+  // needing pair moves. The absorbed clauses are implied by the block.
+  std::vector<char> absorbed(static_cast<std::size_t>(nc), 0);
+  std::vector<std::vector<int>> blocks = net.blocks;
+  {
+    std::vector<char> in_block(static_cast<std::size_t>(na), 0);
+    for (const auto& b : net.blocks) for (int a : b) in_block[static_cast<std::size_t>(a)] = 1;
+    auto free_lits = [&](int c, std::vector<int>& out) {  // false if satisfied
+      out.clear();
+      for (int k = cb(c); k < ce(c); ++k) {
+        const int l = net.lits[static_cast<std::size_t>(k)];
+        const int v = lit_value(l);
+        if (v == 1) return false;
+        if (v < 0) out.push_back(l);
+      }
+      return true;
+    };
+    std::unordered_map<std::uint64_t, int> exclusion;  // atom pair -> hard clause !a v !b
+    std::vector<int> alo, fl;
+    for (int c = 0; c < nc; ++c) {
+      if (!net.hard[static_cast<std::size_t>(c)] || !free_lits(c, fl) || fl.size() < 2) continue;
+      const bool all_neg = std::all_of(fl.begin(), fl.end(), [](int l) { return LitNegated(l); });
+      const bool all_pos = std::none_of(fl.begin(), fl.end(), [](int l) { return LitNegated(l); });
+      if (all_neg && fl.size() == 2 && LitAtom(fl[0]) != LitAtom(fl[1])) {
+        const auto lo = static_cast<std::uint64_t>(std::min(LitAtom(fl[0]), LitAtom(fl[1])));
+        const auto hi = static_cast<std::uint64_t>(std::max(LitAtom(fl[0]), LitAtom(fl[1])));
+        exclusion.emplace(lo << 32 | hi, c);
+      } else if (all_pos) {
+        alo.push_back(c);
+      }
+    }
+    std::vector<int> pair_clauses;
+    for (int c : alo) {
+      free_lits(c, fl);
+      std::vector<int> atoms;
+      for (int l : fl) atoms.push_back(LitAtom(l));
+      std::sort(atoms.begin(), atoms.end());
+      bool ok = std::adjacent_find(atoms.begin(), atoms.end()) == atoms.end();
+      for (int a : atoms) ok = ok && !in_block[static_cast<std::size_t>(a)];
+      pair_clauses.clear();
+      for (std::size_t i = 0; ok && i < atoms.size(); ++i)
+        for (std::size_t j = i + 1; ok && j < atoms.size(); ++j) {
+          auto it = exclusion.find(static_cast<std::uint64_t>(atoms[i]) << 32 | static_cast<std::uint64_t>(atoms[j]));
+          if (it == exclusion.end()) ok = false;
+          else pair_clauses.push_back(it->second);
+        }
+      if (!ok) continue;
+      absorbed[static_cast<std::size_t>(c)] = 1;
+      for (int pc : pair_clauses) absorbed[static_cast<std::size_t>(pc)] = 1;
+      for (int a : atoms) in_block[static_cast<std::size_t>(a)] = 1;
+      blocks.push_back(std::move(atoms));
+    }
+  }
+  if (absorbed_clauses) {
+    absorbed_clauses->clear();
+    for (int c = 0; c < nc; ++c) if (absorbed[static_cast<std::size_t>(c)]) absorbed_clauses->push_back(c);
+  }
   // ---- live clauses and components ----
   UnionFind uf(na);
   std::vector<int> live;
   for (int c = 0; c < nc; ++c) {
+    if (absorbed[static_cast<std::size_t>(c)]) continue;
     bool sat = false;
     int first = -1, n_free = 0;
     for (int k = cb(c); k < ce(c) && !sat; ++k) {
@@ -130,9 +193,9 @@ Result<std::vector<Problem>> Decompose(const GroundNetwork& net, std::vector<std
     live.push_back(c);
   }
   std::vector<int> live_blocks;
-  for (std::size_t b = 0; b < net.blocks.size(); ++b) {
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
     int first = -1, n_free = 0;
-    for (int a : net.blocks[b]) {
+    for (int a : blocks[b]) {
       if (values[static_cast<std::size_t>(a)] >= 0) continue;
       ++n_free;
       if (first < 0) first = a;
@@ -175,7 +238,7 @@ Result<std::vector<Problem>> Decompose(const GroundNetwork& net, std::vector<std
   for (int b : live_blocks) {
     std::vector<int> members;
     int comp = -1;
-    for (int a : net.blocks[static_cast<std::size_t>(b)]) {
+    for (int a : blocks[static_cast<std::size_t>(b)]) {
       if (values[static_cast<std::size_t>(a)] >= 0) continue;
       comp = atom_comp[static_cast<std::size_t>(a)];
       members.push_back(local[static_cast<std::size_t>(a)]);

@@ -29,9 +29,12 @@ struct Problem {
 };
 
 /// Splits the network into components of free atoms (after unit propagation, which updates
-/// `values`). Fails with FailedPrecondition when hard constraints / blocks are contradictory.
+/// `values`). Exactly-one sets written as hard clauses (at least one + pairwise exclusions)
+/// become blocks; their clauses are listed in `absorbed_clauses` (always satisfied, not in any
+/// component). Fails with FailedPrecondition when hard constraints / blocks are contradictory.
 Result<std::vector<Problem>> Decompose(const GroundNetwork& net, std::vector<std::int8_t>& values,
-                                       int* fixed_by_propagation, int* live_clauses);
+                                       int* fixed_by_propagation, int* live_clauses,
+                                       std::vector<int>* absorbed_clauses = nullptr);
 
 /// Incremental state: assignment and true-literal count per clause.
 struct State {

@@ -106,22 +106,32 @@ TEST(MlnBinding, PureMcSatIsUnbiased) {
   EXPECT_NEAR(p["RefersTo(O3)"], std::exp(0.5) / z, 0.01);
 }
 
+// binding_hard.mln writes the exactly-one constraint as EXIST o RefersTo(o) plus pairwise
+// exclusions; inference recognises the set as a block, so the samplers swap and draw it as one
+// variable (plain counts, one chain, 10,000 samples, as for the block version).
 TEST(MlnBinding, HardVersionMatchesBlockVersion) {
   SKIP_WITHOUT_FIXTURES();
   EngineOptions eo;
   eo.query_predicates = {"RefersTo"};
   auto e = Engine::FromFiles(kFixtures + "/own/binding_hard.mln", kFixtures + "/own/binding.db", eo);
   ASSERT_TRUE(e.ok()) << e.status();
-  for (Method method : {Method::kExact, Method::kMcSat}) {
+  const double z = std::exp(3.0) + 2.0 * std::exp(0.5);
+  for (Method method : {Method::kExact, Method::kMcSat, Method::kGibbs}) {
     InferenceOptions o;
     o.method = method;
     o.samples = 10000;
-    o.chains = 4;  // hard pairwise constraints: only pair moves change the referent
+    o.seed = 7;
+    o.rao_blackwell = false;
     auto m = e->Query(o);
     ASSERT_TRUE(m.ok()) << m.status();
     auto p = ToMap(*m);
-    EXPECT_NEAR(p["RefersTo(O1)"], 0.859, method == Method::kExact ? 5e-4 : 0.01);
-    EXPECT_NEAR(p["RefersTo(O2)"], 0.071, method == Method::kExact ? 5e-4 : 0.01);
+    const double tol = method == Method::kExact ? 1e-12 : 0.01;
+    EXPECT_NEAR(p["RefersTo(O1)"], std::exp(3.0) / z, tol) << static_cast<int>(method);
+    EXPECT_NEAR(p["RefersTo(O2)"], std::exp(0.5) / z, tol) << static_cast<int>(method);
+    EXPECT_NEAR(p["RefersTo(O3)"], std::exp(0.5) / z, tol) << static_cast<int>(method);
+    if (method != Method::kExact) {
+      EXPECT_GT(e->last_summary().min_ess, 5000.0) << static_cast<int>(method);
+    }
   }
 }
 
