@@ -9,6 +9,8 @@
 #include <map>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "curio/core/rng.h"
 #include "curio/mln/engine.h"
 
@@ -67,6 +69,9 @@ TEST(MlnBinding, McSatAndGibbsWithin001OfExact) {
     auto m = e.Query(o);
     ASSERT_TRUE(m.ok()) << m.status();
     auto p = ToMap(*m);
+    RecordProperty(method == Method::kMcSat ? "mcsat" : "gibbs",
+                   fmt::format("{:.4f} {:.4f} {:.4f} ess {:.0f}", p["RefersTo(O1)"], p["RefersTo(O2)"], p["RefersTo(O3)"],
+                               e.last_summary().min_ess));
     EXPECT_NEAR(p["RefersTo(O1)"], p1, 0.01) << static_cast<int>(method);
     EXPECT_NEAR(p["RefersTo(O2)"], p2, 0.01) << static_cast<int>(method);
     EXPECT_NEAR(p["RefersTo(O3)"], p2, 0.01) << static_cast<int>(method);
@@ -96,10 +101,12 @@ TEST(MlnBinding, PureMcSatIsUnbiased) {
   o.seed = 7;
   ASSERT_TRUE(e.Query(o).ok());
   EXPECT_LT(e.last_summary().min_ess, 2000.0);
+  RecordProperty("ess_10000", fmt::format("{:.0f}", e.last_summary().min_ess));
   o.samples = 200000;
   auto m = e.Query(o);
   ASSERT_TRUE(m.ok()) << m.status();
   auto p = ToMap(*m);
+  RecordProperty("p_200000", fmt::format("{:.4f} {:.4f} {:.4f}", p["RefersTo(O1)"], p["RefersTo(O2)"], p["RefersTo(O3)"]));
   const double z = std::exp(3.0) + 2.0 * std::exp(0.5);
   EXPECT_NEAR(p["RefersTo(O1)"], std::exp(3.0) / z, 0.01);
   EXPECT_NEAR(p["RefersTo(O2)"], std::exp(0.5) / z, 0.01);
@@ -126,6 +133,9 @@ TEST(MlnBinding, HardVersionMatchesBlockVersion) {
     ASSERT_TRUE(m.ok()) << m.status();
     auto p = ToMap(*m);
     const double tol = method == Method::kExact ? 1e-12 : 0.01;
+    RecordProperty(method == Method::kExact ? "exact" : method == Method::kMcSat ? "mcsat" : "gibbs",
+                   fmt::format("{:.4f} {:.4f} {:.4f} ess {:.0f}", p["RefersTo(O1)"], p["RefersTo(O2)"], p["RefersTo(O3)"],
+                               e->last_summary().min_ess));
     EXPECT_NEAR(p["RefersTo(O1)"], std::exp(3.0) / z, tol) << static_cast<int>(method);
     EXPECT_NEAR(p["RefersTo(O2)"], std::exp(0.5) / z, tol) << static_cast<int>(method);
     EXPECT_NEAR(p["RefersTo(O3)"], std::exp(0.5) / z, tol) << static_cast<int>(method);
