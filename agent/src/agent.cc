@@ -158,31 +158,47 @@ std::string Agent::FocusObject() const {
 
 std::vector<std::pair<std::string, double>> Agent::Resolve(
     const std::vector<std::pair<std::string, std::string>>& referring) const {
-  // P(referent = o) proportional to the product over constraints of P(o has value); a told value
-  // counts as certain (1) or impossible (0). Objects in view first; all known objects otherwise.
+  // Reference resolution over the objects the robot believes are on the table (in view or seen
+  // before: the tutor's questions are about the whole scene). An object's value of a concept is
+  // the tutor's word when it gave one, else its recognised top value (unless the tutor denied it).
+  // The candidates are the objects whose values match every constraint; their weights are the
+  // product of the posteriors of the named values (a told value counts 1). When no object matches
+  // (recognition wrong or too weak), every object with a product above 0.05 remains a candidate.
+  auto value_of = [](const ObjectState& o, const std::string& c) -> std::string {
+    auto told = o.told.find(c);
+    if (told != o.told.end()) return told->second;
+    auto rec = o.recognition.find(c);
+    if (rec == o.recognition.end()) return "";
+    auto [top, p] = rec->second.Top();
+    auto rej = o.rejected.find(c);
+    if (rej != o.rejected.end() && rej->second.contains(top)) return "";
+    return rec->second.unknown > p ? "" : top;
+  };
+  auto weight = [](const ObjectState& o, const std::string& c, const std::string& v) {
+    auto told = o.told.find(c);
+    if (told != o.told.end()) return told->second == v ? 1.0 : 0.0;
+    auto rec = o.recognition.find(c);
+    return rec == o.recognition.end() ? 0.0 : rec->second.P(v);
+  };
   std::vector<std::pair<std::string, double>> out;
-  double total = 0.0;
-  for (bool visible_only : {true, false}) {
+  for (bool exact : {true, false}) {
+    double total = 0.0;
     for (const auto& o : beliefs_.objects) {
-      if (visible_only && !o.visible) continue;
+      if (!o.analysed) continue;
       double p = 1.0;
+      bool match = true;
       for (const auto& [c, v] : referring) {
-        auto told = o.told.find(c);
-        if (told != o.told.end()) {
-          p *= told->second == v ? 1.0 : 0.0;
-          continue;
-        }
-        auto rec = o.recognition.find(c);
-        p *= rec == o.recognition.end() ? 0.0 : rec->second.P(v);
+        match = match && value_of(o, c) == v;
+        p *= weight(o, c, v);
       }
-      if (p > 0.05) {
-        out.push_back({o.id, p});
-        total += p;
+      if (exact ? match : p > 0.05) {
+        out.push_back({o.id, std::max(p, 1e-6)});
+        total += out.back().second;
       }
     }
+    for (auto& [id, p] : out) p /= total;
     if (!out.empty()) break;
   }
-  for (auto& [id, p] : out) p /= total;
   std::stable_sort(
       out.begin(), out.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
   return out;
@@ -251,6 +267,15 @@ void Agent::ApplyAct(const TutorAct& act, const TutorUtterance& u) {
               beliefs_.common_ground.insert(pending->concept_name + "=" + pending->value);
           } else {
             q.excluded.insert(pending->object);
+            // Every candidate denied: the referent is an object the robot misrecognised, so the
+            // other objects on the table become the candidates.
+            const bool all_denied = std::all_of(
+                q.candidates.begin(), q.candidates.end(), [&](const auto& c) {
+                  return q.excluded.contains(c.first);
+                });
+            if (all_denied)
+              for (const auto& o : beliefs_.objects)
+                if (o.analysed && !q.excluded.contains(o.id)) q.candidates.push_back({o.id, 0.0});
           }
         }
       }
@@ -265,6 +290,7 @@ void Agent::ApplyAct(const TutorAct& act, const TutorUtterance& u) {
       q.line = u.line;
       q.concept_name = act.concept_name;
       q.hypothesis = act.kind == K::kAskPolar ? act.value : "";
+      q.referring = act.referring;
       for (const auto& [c, v] : act.referring) beliefs_.common_ground.insert(c + "=" + v);
       if (act.deictic || act.referring.empty()) {
         const std::string f = FocusObject();
@@ -386,7 +412,14 @@ void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
           qs.end());
       break;
     }
-    case ActionKind::kAskForObject: last_request_ = beliefs_.now; break;
+    case ActionKind::kAskForObject:
+      // The tutor will put an object somewhere: every other view is worth a look again.
+      last_request_ = beliefs_.now;
+      beliefs_.unviewed.clear();
+      for (const auto& v : options_.views)
+        if (std::hypot(v.pan - beliefs_.view.pan, v.tilt - beliefs_.view.tilt) > 0.2)
+          beliefs_.unviewed.push_back(v);
+      break;
     case ActionKind::kAcknowledge:
     case ActionKind::kSay: break;
   }

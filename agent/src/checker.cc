@@ -292,7 +292,7 @@ class Checker {
     const Act* a3 = Expect(Mechanism::kAttention, 14, "attend", o3, t13, t20, IsAttend(o3));
     for (const auto& s : truth_.tutor) {
       if (s.line != 15 || s.act != "tellThis") continue;
-      ExpectUpdate(Mechanism::kTutorDriven, 16, s.object, s.concept_name, s.time, t20);
+      ExpectUpdate(Mechanism::kTutorDriven, 16, s.object, s.concept_name, s.time, t20, s.value);
     }
     Learning(o3, std::max(a3 != nullptr ? a3->t : t13, t15), t20, {17, 18, 19});
 
@@ -358,79 +358,102 @@ class Checker {
     return a;
   }
 
-  // update(o, c, v) with the true value, at or after `lo`.
-  void ExpectUpdate(
-      Mechanism m, int line, const std::string& o, const std::string& c, double lo, double hi) {
-    const TruthObject* obj = truth_.Find(o);
-    const std::string truth = obj != nullptr ? obj->Value(c) : "";
+  // update(o, c, v) at or after `lo` with the value `expected` (the tutor's word for tutor-driven
+  // and tutor-assisted learning, the truth for autonomous learning).
+  void ExpectUpdate(Mechanism m,
+                    int line,
+                    const std::string& o,
+                    const std::string& c,
+                    double lo,
+                    double hi,
+                    const std::string& expected) {
     Table5Row& row = Row(m);
     ++row.expected;
     Act* a = Find(lo, hi, [&](const Act& x) {
       return x.action == "update" && x.object == o && x.concept_name == c;
     });
     if (a == nullptr) {
-      Fail(m, line, fmt::format("no update({},{},{})", o, c, truth));
+      Fail(m, line, fmt::format("no update({},{},{})", o, c, expected));
       return;
     }
     a->used = true;
-    if (a->value != truth) {
+    if (a->value != expected) {
       Fail(m,
            line,
-           fmt::format("update({},{},{}) learned a wrong value (true: {})", o, c, a->value, truth));
+           fmt::format("update({},{},{}) learned a wrong value (expected: {})",
+                       o,
+                       c,
+                       a->value,
+                       expected));
       return;
     }
     ++row.executed;
   }
 
-  // Lines analyseAsk(o) / answer(o,c,v) / update(o,c,v): the tutor's step tells which mechanism
-  // was expected (answerOpen/answerPolar: tutor-assisted, tellThis: tutor-driven); updates of the
-  // object without a tutor step are autonomous learning (the logged state); no learning at all is
-  // a failure of autonomous learning.
+  // Lines analyseAsk(o) / answer(o,c,v) / update(o,c,v), counted as Table 5 does: one learning
+  // case per concept learned about the object (the paper's 59 situated cases over 30 triples and
+  // 10 line-16 updates), whatever number of actions it took. The logged state tells which
+  // mechanism was expected: the tutor's first step about (o, c) was an answer (answerOpen /
+  // answerPolar) -> tutor-assisted: the matching question about o before it and update(o,c,v)
+  // with the value the tutor gave; it was tellThis -> tutor-driven: the update; an update of the
+  // object without a tutor step -> autonomous, with the true value. No learning at all about the
+  // object is one failed case of autonomous learning.
   void Learning(const std::string& o, double lo, double hi, std::array<int, 3> lines) {
     if (o.empty()) return;
-    std::set<std::string> covered;
-    bool any = false;
+    std::vector<const TutorStep*> first;  // the first step per concept, in time order
     for (const auto& s : truth_.tutor) {
-      if (s.line != lines[1] || s.object != o) continue;
-      any = true;
-      covered.insert(s.concept_name);
-      if (s.act == "tellThis") {
-        ExpectUpdate(Mechanism::kTutorDriven, lines[2], o, s.concept_name, s.time, hi);
+      if (s.line != lines[1] || s.object != o || s.concept_name.empty()) continue;
+      if (s.act != "tellThis" && s.act != "answerOpen" && s.act != "answerPolar") continue;
+      if (std::none_of(first.begin(), first.end(), [&](const TutorStep* f) {
+            return f->concept_name == s.concept_name;
+          }))
+        first.push_back(&s);
+    }
+    std::set<std::string> covered;
+    for (const TutorStep* s : first) {
+      const std::string& c = s->concept_name;
+      covered.insert(c);
+      if (s->act == "tellThis") {
+        ExpectUpdate(Mechanism::kTutorDriven, lines[2], o, c, s->time, hi, s->value);
         continue;
       }
-      const std::string ask = s.act == "answerOpen" ? "askThisOpen" : "askThisPolar";
-      Table5Row& row = Row(Mechanism::kTutorAssisted);
-      ++row.expected;
-      Act* q = Find(lo, s.time, [&](const Act& a) {
-        return a.action == ask && a.object == o && a.concept_name == s.concept_name;
+      const std::string ask = s->act == "answerOpen" ? "askThisOpen" : "askThisPolar";
+      Act* q = Find(lo, s->time, [&](const Act& a) {
+        return (a.action == "askThisOpen" || a.action == "askThisPolar") && a.object == o &&
+               a.concept_name == c;
       });
-      if (q != nullptr) {
-        q->used = true;
-        ++row.executed;
-      } else {
-        Act* wrong = Find(lo, s.time, [&](const Act& a) {
-          return a.action == ask && a.concept_name == s.concept_name;
+      if (q == nullptr) {
+        ++Row(Mechanism::kTutorAssisted).expected;
+        Act* wrong = Find(lo, s->time, [&](const Act& a) {
+          return (a.action == "askThisOpen" || a.action == "askThisPolar") && a.concept_name == c;
         });
         Fail(Mechanism::kTutorAssisted,
              lines[0],
              wrong != nullptr
-                 ? fmt::format(
-                       "{}({}) asked about {} instead of {}", ask, s.concept_name, wrong->object, o)
-                 : fmt::format("no {}({}) about {}", ask, s.concept_name, o));
+                 ? fmt::format("{}({}) asked about {} instead of {}", ask, c, wrong->object, o)
+                 : fmt::format("no {}({}) about {}", ask, c, o));
+        continue;
       }
-      ExpectUpdate(Mechanism::kTutorAssisted, lines[2], o, s.concept_name, s.time, hi);
+      q->used = true;
+      ExpectUpdate(Mechanism::kTutorAssisted, lines[2], o, c, s->time, hi, s->value);
     }
-    // Autonomous updates: concepts of o learned without a tutor step.
+    // Autonomous cases: concepts of o learned without a tutor step.
     std::set<std::string> autonomous;
     for (const auto& a : acts_)
       if (!a.used && a.action == "update" && a.object == o && a.t >= lo && a.t < hi &&
           !covered.contains(a.concept_name))
         autonomous.insert(a.concept_name);
-    for (const auto& c : autonomous) ExpectUpdate(Mechanism::kAutonomous, lines[2], o, c, lo, hi);
-    if (!any && autonomous.empty()) {
+    for (const auto& c : autonomous) {
+      const TruthObject* obj = truth_.Find(o);
+      ExpectUpdate(Mechanism::kAutonomous, lines[2], o, c, lo, hi, obj ? obj->Value(c) : "");
+    }
+    if (first.empty() && autonomous.empty()) {
       ++Row(Mechanism::kAutonomous).expected;
       Fail(Mechanism::kAutonomous, lines[2], "no learning about " + o + " and no tutor answer");
     }
+    // Further updates of a concept already counted are the same case (e.g. a repeated label).
+    for (auto& a : acts_)
+      if (a.action == "update" && a.object == o && a.t >= lo && a.t < hi) a.used = true;
   }
 
   void Answer(Mechanism m, const TutorStep& s, double lo, double hi) {

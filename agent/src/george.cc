@@ -108,7 +108,14 @@ void AddRecognition(ProblemBuilder& pb,
   }
   if (learning) {
     if (p >= t.Polar(c)) pb.Fact("polar-allowed", {os, c, Sym(top)});
-    if (p >= t.Autonomous(c)) pb.Fact("autonomous-ok", {os, c, Sym(top)});
+    // A model that knows one value only has nothing to discriminate against: its posterior says
+    // how unlike "unknown" the sample is, not that it is this value rather than another, so
+    // such a model never labels a sample on its own.
+    // Nor does a value model made from one sample: its kernel width is a prior guess, so its
+    // posterior is not calibrated (the odKDE's few-shot regime).
+    if (p >= t.Autonomous(c) && rec->second.uncertainty <= t.autonomous_uncertainty &&
+        rec->second.ranked.size() >= 2 && rec->second.top_samples >= 2.0)
+      pb.Fact("autonomous-ok", {os, c, Sym(top)});
   }
 }
 
@@ -143,6 +150,7 @@ Result<Problem> BuildProblem(const Motive& motive, const AgentBeliefs& b, const 
       if (visible.size() == 1 && visible.front()->id == o->id) pb.Fact("in-focus", {os});
       if (!b.arm_resting && b.pointed_at == o->id) pb.Fact("in-focus", {os});
       AddRecognition(pb, *o, c, t, /*learning=*/true);
+      if (o->learned.contains(c)) pb.Fact("learned", {os, c});  // e.g. only the unlearning is left
       if (motive.kind == MotiveKind::kTutorDrivenLearning && !motive.value.empty()) {
         pb.Object(Sym(motive.value), "value");
         pb.Fact("label-known", {os, c});
@@ -175,6 +183,11 @@ Result<Problem> BuildProblem(const Motive& motive, const AgentBeliefs& b, const 
         if (o == nullptr) continue;
         candidates.push_back(o);
       }
+      // A description must single the object out among everything on the table (the tutor
+      // hears it, not the robot's candidate list) and add to what the tutor said.
+      std::vector<const ObjectState*> on_table;
+      for (const auto& o : b.objects)
+        if (o.analysed) on_table.push_back(&o);
       for (const ObjectState* o : candidates) {
         const std::string os = Sym(o->id);
         pb.Object(os, "thing");
@@ -182,7 +195,11 @@ Result<Problem> BuildProblem(const Motive& motive, const AgentBeliefs& b, const 
         if (o->analysed) pb.Fact("analysed", {os});
         AddRecognition(pb, *o, q->concept_name, t, /*learning=*/false);
         for (const Description& d :
-             UniqueDescriptions(*o, candidates, q->concept_name, b.common_ground, t)) {
+             UniqueDescriptions(*o, on_table, q->concept_name, b.common_ground, t)) {
+          if (std::any_of(q->referring.begin(), q->referring.end(), [&](const auto& r) {
+                return r.first == d.concept_name;
+              }))
+            continue;
           pb.Object(Sym(d.value), "value");
           pb.Fact("describable", {os, d.concept_name, Sym(d.value)});
         }
@@ -191,7 +208,9 @@ Result<Problem> BuildProblem(const Motive& motive, const AgentBeliefs& b, const 
         pb.Object(Sym(q->resolved), "thing");
         AddRecognition(pb, *b.FindObject(q->resolved), q->concept_name, t, false);
         pb.Fact("resolved", {qs, Sym(q->resolved)});
-      } else if (candidates.size() == 1) {
+      } else if (candidates.size() == 1 && q->excluded.empty()) {
+        // The only referent from the start is accepted; one left after the tutor denied the
+        // others is verified too (a "no" may be wrong, and the tutor should see what is meant).
         pb.Fact("sole-candidate", {qs, Sym(candidates.front()->id)});
       }
       pb.Goal("answered", {qs});

@@ -53,6 +53,10 @@ Result<Recognition> KdeModels::Recognise(const std::string& c, const std::vector
     return a.second > b.second;
   });
   r.unknown = post.unknown;
+  for (std::size_t i = 0; i < it->second.values().size(); ++i)
+    if (!r.ranked.empty() && it->second.values()[i] == r.ranked.front().first)
+      r.top_samples = it->second.models()[i].effective_sample_count();
+  r.uncertainty = post.uncertainty;
   CURIO_ASSIGN_OR_RETURN(kde::ObservationGain g, it->second.InformationGain(v));
   r.gain = g.expected_kl;
   return r;

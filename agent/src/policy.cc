@@ -24,6 +24,9 @@ Status Thresholds::Validate() const {
   CURIO_RETURN_IF_ERROR(CheckUnit(autonomous_type, "autonomous_type"));
   CURIO_RETURN_IF_ERROR(CheckUnit(certain_type, "certain_type"));
   CURIO_RETURN_IF_ERROR(CheckUnit(believe_type, "believe_type"));
+  if (!(autonomous_uncertainty >= 0.0 && autonomous_uncertainty <= 1.0))
+    return InvalidArgument(fmt::format(
+        "Thresholds::autonomous_uncertainty = {:g}; must be in [0, 1]", autonomous_uncertainty));
   if (certain < believe)
     return InvalidArgument(fmt::format(
         "Thresholds::certain = {:g}; must be >= Thresholds::believe = {:g}", certain, believe));

@@ -64,9 +64,17 @@ agent::ScenarioTruth TruthOf(session::SimWorld& world, int run, std::uint64_t se
   return t;
 }
 
+// The names of the experiment's objects and colours (§4.2.1: George's lexicon knew them).
+std::vector<std::pair<std::string, std::string>> ScenarioVocabulary() {
+  std::vector<std::pair<std::string, std::string>> words;
+  for (const auto& c : session::CatalogueColours()) words.push_back({"colour", c});
+  for (const auto& m : session::Catalogue()) words.push_back({"type", m.type});
+  return words;
+}
+
 Result<std::unique_ptr<agent::Interpreter>> MakeInterpreter() {
 #ifdef CURIO_AGENT_HAVE_DIALOGUE
-  CURIO_ASSIGN_OR_RETURN(auto d, agent::DialogueInterpreter::Create());
+  CURIO_ASSIGN_OR_RETURN(auto d, agent::DialogueInterpreter::Create(ScenarioVocabulary()));
   return std::unique_ptr<agent::Interpreter>(std::move(d));
 #else
   return Unsupported("curio was built without the dialogue library: no tutor interpreter");

@@ -280,6 +280,11 @@ void Tutor::PutThird(double now, const std::string& c, const std::string& v) {
   last_robot_ = now + options_.response_delay;
 }
 
+void Tutor::AskQuestions(double now) {
+  stage_ = Stage::kQuestion;
+  AskQuestion(now);
+}
+
 void Tutor::AskQuestion(double now) {
   ++question_;
   if (question_ >= 3) {
@@ -302,12 +307,14 @@ void Tutor::OnRobotAction(const agent::RobotAction& a, double now) {
     case K::kAttend:
       attended_ = a.object;
       if (stage_ == Stage::kLearnThird && a.object == draw_.objects[2].id && !third_told_) {
-        // Line 15: tellThis(v) of the value the robot asked for (or of the request concept).
-        const std::string v = draw_.Value(a.object, draw_.request_concept);
-        Say(t, 15, "tellThis", a.object, draw_.request_concept, Noisy(draw_.request_concept, v),
-            "");
-        pending_.back().text = TellThisText(draw_.request_concept, pending_.back().value);
+        // Line 15: tellThis(v) of the concept the robot asked for at line 12 (the run's request
+        // concept when it asked for nothing in particular).
+        const std::string c = requested_concept_.empty() ? draw_.request_concept : requested_concept_;
+        const std::string v = Noisy(c, draw_.Value(a.object, c));
+        Say(t, 15, "tellThis", a.object, c, v, TellThisText(c, v));
         third_told_ = true;
+      } else if (third_learned_ && stage_ == Stage::kLearnThird) {
+        AskQuestions(now);
       }
       break;
     case K::kAskThisOpen: {
@@ -331,11 +338,12 @@ void Tutor::OnRobotAction(const agent::RobotAction& a, double now) {
     case K::kUpdate: {
       if (std::find(on_table_.begin(), on_table_.end(), obj) == on_table_.end()) break;
       if (obj == draw_.objects[2].id) {
+        // Lines 16 and 19 are done after two updates of o3; the questions (line 20) follow once
+        // the robot turns away from o3 or pauses, so they do not cut into its learning.
         ++third_updates_;
-        if (third_updates_ >= 2 && stage_ == Stage::kLearnThird) {
+        if (third_updates_ >= 2 && stage_ == Stage::kLearnThird && !third_learned_) {
           learned_.push_back(obj);
-          stage_ = Stage::kQuestion;
-          AskQuestion(now);
+          third_learned_ = true;
         }
       } else if (!Learned(obj)) {
         learned_.push_back(obj);
@@ -346,8 +354,15 @@ void Tutor::OnRobotAction(const agent::RobotAction& a, double now) {
       break;
     }
     case K::kAskForObject:
-      if (stage_ == Stage::kLearnFirst || stage_ == Stage::kWaitRequest)
-        PutThird(now, a.concept_name.empty() ? ConceptOf(a.value) : a.concept_name, a.value);
+      if (stage_ == Stage::kLearnFirst || stage_ == Stage::kWaitRequest) {
+        requested_concept_ = a.concept_name.empty() ? ConceptOf(a.value) : a.concept_name;
+        PutThird(now, requested_concept_, a.value);
+      } else if (third_learned_ && stage_ == Stage::kLearnThird) {
+        AskQuestions(now);
+      }
+      break;
+    case K::kLookAround:
+      if (third_learned_ && stage_ == Stage::kLearnThird) AskQuestions(now);
       break;
     case K::kAnswerValue:
       if (stage_ == Stage::kQuestion) AskQuestion(now + options_.response_delay);
@@ -359,14 +374,15 @@ void Tutor::OnRobotAction(const agent::RobotAction& a, double now) {
     case K::kAskIfPoint: {
       if (stage_ != Stage::kQuestion) break;
       const TutorQuestion& q = draw_.questions[static_cast<std::size_t>(question_)];
+      // The tutor judges what it sees and hears: the object pointed at, or the description
+      // ("Do you mean the coke can?" is yes when the meant object is the only coke can on the
+      // table), never the robot's internal object id.
       bool yes = false;
       if (a.kind == K::kAskIfPoint) {
         yes = pointed_ == q.referent;
-      } else if (!a.object.empty()) {
-        yes = a.object == q.referent;
       } else {
         const std::string c = a.concept_name.empty() ? ConceptOf(a.value) : a.concept_name;
-        yes = draw_.Value(q.referent, c) == a.value;
+        yes = !a.value.empty() && draw_.Value(q.referent, c) == a.value;
         for (const auto& id : on_table_)
           if (id != q.referent && draw_.Value(id, c) == a.value) yes = false;
       }
@@ -407,7 +423,9 @@ void Tutor::Tick(double now) {
       if (idle > options_.give_up) PutThird(now, "", "");
       break;
     case Stage::kLearnThird:
-      if (attended_ == draw_.objects[2].id && third_told_ && !told_third_again_) {
+      if (third_learned_) {
+        AskQuestions(now);
+      } else if (attended_ == draw_.objects[2].id && third_told_ && !told_third_again_) {
         const std::string c = draw_.learn_concept[2];
         const std::string v = Noisy(c, draw_.Value(attended_, c));
         Say(now, 18, "tellThis", attended_, c, v, TellThisText(c, v));

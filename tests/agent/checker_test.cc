@@ -90,7 +90,7 @@ TEST(agent_Checker, PerfectRunExecutesEverything) {
   EXPECT_EQ(RowOf(rep, Mechanism::kAttention).expected, 3);
   EXPECT_EQ(RowOf(rep, Mechanism::kExploration).expected, 2);
   EXPECT_EQ(RowOf(rep, Mechanism::kNonSituated).expected, 1);
-  EXPECT_EQ(RowOf(rep, Mechanism::kTutorAssisted).expected, 4);  // 2 asks + 2 updates
+  EXPECT_EQ(RowOf(rep, Mechanism::kTutorAssisted).expected, 2);  // one per learning case
   EXPECT_EQ(RowOf(rep, Mechanism::kTutorDriven).expected, 1);
   EXPECT_EQ(RowOf(rep, Mechanism::kAutonomous).expected, 2);
   EXPECT_EQ(RowOf(rep, Mechanism::kAnswerPointing).expected, 1);
@@ -120,8 +120,8 @@ TEST(agent_Checker, CatchesQuestionWithWrongReferent) {
   trace[1].object = "o2";  // "What colour is this object?" about o2 while o1 is discussed
   auto rep = CheckTable5(trace, Truth());
   const auto& row = RowOf(rep, Mechanism::kTutorAssisted);
-  EXPECT_EQ(row.expected, 4);
-  EXPECT_EQ(row.executed, 3);
+  EXPECT_EQ(row.expected, 2);
+  EXPECT_EQ(row.executed, 1);
   ASSERT_EQ(row.failures.size(), 1U);
   EXPECT_EQ(row.failures[0], "run 1 line 3: askThisOpen(colour) asked about o2 instead of o1");
 }
@@ -156,12 +156,41 @@ TEST(agent_Checker, CatchesWrongLearnedValueAndMissingExploration) {
   trace.erase(trace.begin() + 8);  // second lookAround
   auto rep = CheckTable5(trace, Truth());
   const auto& ta = RowOf(rep, Mechanism::kTutorAssisted);
-  EXPECT_EQ(ta.executed, 3);
+  EXPECT_EQ(ta.executed, 1);
   EXPECT_EQ(ta.failures[0],
-            "run 1 line 5: update(o1,colour,blue) learned a wrong value (true: red)");
+            "run 1 line 5: update(o1,colour,blue) learned a wrong value (expected: red)");
   const auto& ex = RowOf(rep, Mechanism::kExploration);
   EXPECT_EQ(ex.executed, 1);
   EXPECT_EQ(ex.failures[0], "run 1 line 11: no lookAround");
+}
+
+TEST(agent_Checker, CountsOneCasePerConceptLikeThePaper) {
+  // The robot asks about o1's colour three times and the tutor answers each time: still one
+  // tutor-assisted case (Table 5 counts learning cases, not utterances).
+  ScenarioTruth truth = Truth();
+  truth.tutor.insert(truth.tutor.begin() + 3, {4, 8.0, "answerOpen", "o1", "colour", "red", true});
+  truth.tutor.insert(truth.tutor.begin() + 4, {4, 9.0, "answerOpen", "o1", "colour", "red", true});
+  auto trace = PerfectTrace();
+  trace.insert(trace.begin() + 3, R(7.5, "askThisOpen", "o1", "colour"));
+  trace.insert(trace.begin() + 4, R(8.5, "update", "o1", "colour", "red"));
+  trace.insert(trace.begin() + 5, R(8.7, "askThisOpen", "o1", "colour"));
+  trace.insert(trace.begin() + 6, R(9.5, "update", "o1", "colour", "red"));
+  auto rep = CheckTable5(trace, truth);
+  EXPECT_EQ(RowOf(rep, Mechanism::kTutorAssisted).expected, 2);
+  EXPECT_EQ(RowOf(rep, Mechanism::kTutorAssisted).executed, 2);
+  EXPECT_EQ(RowOf(rep, Mechanism::kAutonomous).expected, 2);
+  EXPECT_EQ(rep.TotalExpected(), CheckTable5(PerfectTrace(), Truth()).TotalExpected());
+}
+
+TEST(agent_Checker, TutorAssistedLearningUsesTheTutorsWord) {
+  // A noisy tutor said "blue" for the red o1: learning "blue" is the expected behaviour (the
+  // answer is what the robot was given); answering later with the truth is counted apart.
+  ScenarioTruth truth = Truth();
+  truth.tutor[2].value = "blue";
+  auto trace = PerfectTrace();
+  trace[2].value = "blue";
+  auto rep = CheckTable5(trace, truth);
+  EXPECT_EQ(RowOf(rep, Mechanism::kTutorAssisted).executed, 2);
 }
 
 TEST(agent_Checker, ReportsAddUpAndPrintPaperNumbers) {

@@ -97,12 +97,42 @@ TEST(agent_George, DomainParses) {
   EXPECT_EQ(d->actions.size(), 16U);
 }
 
+// A confident, discriminating recognition: two values known, the top one from 3 samples, George's
+// normalised uncertainty below 0.01.
+ObjectState Confident(const std::string& id) {
+  ObjectState o = Obj(id, {{"colour", {"red", 0.995}}});
+  Recognition& r = o.recognition["colour"];
+  r.ranked = {{"red", 0.995}, {"blue", 0.004}};
+  r.unknown = 0.001;
+  r.uncertainty = 0.005;
+  r.top_samples = 3.0;
+  return o;
+}
+
 TEST(agent_George, ConfidentRecognitionLearnsAutonomously) {
   AgentBeliefs b;
-  b.objects = {Obj("o1", {{"colour", {"red", 0.97}}})};
+  b.objects = {Confident("o1")};
   auto p = PlanFor(LearnMotive("o1", "colour"), b);
   EXPECT_EQ(p.steps, (std::vector<std::string>{"(learn-autonomously o1 colour red)"}));
   EXPECT_EQ(p.mechanism, Mechanism::kAutonomous);
+}
+
+TEST(agent_George, AutonomyNeedsADiscriminatingCalibratedModel) {
+  auto asks = [](const ObjectState& o) {
+    AgentBeliefs b;
+    b.objects = {o};
+    auto p = PlanFor(LearnMotive("o1", "colour"), b);
+    return p.mechanism == Mechanism::kTutorAssisted;
+  };
+  ObjectState one_value = Confident("o1");  // the model knows "red" only
+  one_value.recognition["colour"].ranked = {{"red", 0.999}};
+  EXPECT_TRUE(asks(one_value));
+  ObjectState one_sample = Confident("o1");  // "red" learned from a single sample
+  one_sample.recognition["colour"].top_samples = 1.0;
+  EXPECT_TRUE(asks(one_sample));
+  ObjectState uncertain = Confident("o1");  // Gini uncertainty above George's 0.01
+  uncertain.recognition["colour"].uncertainty = 0.05;
+  EXPECT_TRUE(asks(uncertain));
 }
 
 TEST(agent_George, MediumConfidenceAsksPolar) {
@@ -226,15 +256,21 @@ TEST(agent_George, PropertyWithoutCommonGroundIsNotUsed) {
   EXPECT_EQ(p.mechanism, Mechanism::kAnswerPointing);
 }
 
-TEST(agent_George, ExclusionAfterNoLeavesTheOtherCandidate) {
+TEST(agent_George, ExclusionAfterNoVerifiesTheOtherCandidate) {
+  // "Do you mean this one?" - "No.": the candidate left is verified as well before the answer
+  // (a "no" may be wrong; the tutor should see what is meant), here by pointing, as no unique
+  // common-ground description exists.
   AgentBeliefs b;
   b.objects = {Obj("o1", {{"colour", {"red", 0.9}}}), Obj("o2", {{"colour", {"blue", 0.9}}})};
   b.questions = {Question("colour", {"o1", "o2"})};
   b.questions[0].excluded = {"o1"};
   auto p = PlanFor(AnswerMotive("q1"), b);
   EXPECT_EQ(p.steps,
-            (std::vector<std::string>{"(accept-sole-candidate q1 o2)",
+            (std::vector<std::string>{"(point-to-object o2)",
+                                      "(verify-reference-after-pointing q1 o2)",
+                                      "(retract-arm o2)",
                                       "(answer-certain q1 o2 colour blue)"}));
+  EXPECT_EQ(p.mechanism, Mechanism::kAnswerPointing);
 }
 
 TEST(agent_George, StepsBecomeTable3Actions) {

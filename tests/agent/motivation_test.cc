@@ -30,7 +30,7 @@ TEST(agent_Motivation, TableOneDrives) {
 TEST(agent_Motivation, HigherDriveSuppressesLower) {
   AgentBeliefs b;
   b.objects = {Visible("o1", false)};
-  b.questions.push_back(TutorQuestion{"q1", 0.0, 20, "colour", "", {{"o1", 1.0}}, "", {}});
+  b.questions.push_back(TutorQuestion{"q1", 0.0, 20, "colour", "", {{"o1", 1.0}}, "", {}, {}});
   MotiveManager mm;
   mm.Update(GenerateMotives(b, {}), 0.0);
   Motive* m = mm.Select(UnitCost, 0.0);
@@ -51,7 +51,7 @@ TEST(agent_Motivation, ActiveExtrospectionIsSuspendedByInteraction) {
   ASSERT_NE(m, nullptr);
   EXPECT_EQ(m->kind, MotiveKind::kAnalyseProtoObject);
   const auto attend_id = m->id;
-  b.questions.push_back(TutorQuestion{"q1", 1.0, 20, "colour", "", {{"o1", 1.0}}, "", {}});
+  b.questions.push_back(TutorQuestion{"q1", 1.0, 20, "colour", "", {{"o1", 1.0}}, "", {}, {}});
   mm.Update(GenerateMotives(b, {}), 1.0);
   m = mm.Select(UnitCost, 1.0);
   ASSERT_NE(m, nullptr);
@@ -69,14 +69,14 @@ TEST(agent_Motivation, ActiveExtrospectionIsSuspendedByInteraction) {
 TEST(agent_Motivation, InteractionDuringInteractionIsQueuedNotLost) {
   AgentBeliefs b;
   b.objects = {Visible("o1", true)};
-  b.questions.push_back(TutorQuestion{"q1", 0.0, 20, "colour", "", {{"o1", 1.0}}, "", {}});
+  b.questions.push_back(TutorQuestion{"q1", 0.0, 20, "colour", "", {{"o1", 1.0}}, "", {}, {}});
   MotiveManager mm;
   mm.Update(GenerateMotives(b, {}), 0.0);
   Motive* first = mm.Select(UnitCost, 0.0);
   ASSERT_NE(first, nullptr);
   const auto q1 = first->id;
-  b.questions.push_back(TutorQuestion{"q2", 0.5, 22, "shape", "", {{"o1", 1.0}}, "", {}});
-  b.questions.push_back(TutorQuestion{"q3", 0.6, 26, "type", "", {{"o1", 1.0}}, "", {}});
+  b.questions.push_back(TutorQuestion{"q2", 0.5, 22, "shape", "", {{"o1", 1.0}}, "", {}, {}});
+  b.questions.push_back(TutorQuestion{"q3", 0.6, 26, "type", "", {{"o1", 1.0}}, "", {}, {}});
   mm.Update(GenerateMotives(b, {}), 0.6);
   // q1 stays active although q2 and q3 arrived; they wait, surfaced.
   EXPECT_EQ(mm.Select(UnitCost, 0.6)->id, q1);

@@ -26,6 +26,9 @@ struct Thresholds {
   double autonomous_type = 0.98;
   double certain_type = 0.66;
   double believe_type = 0.33;
+  // George's learner updates autonomously only below this normalised uncertainty (SYSTEM.md,
+  // 'self_verified' mode), on top of the posterior threshold above.
+  double autonomous_uncertainty = 0.01;
   Status Validate() const;
 
   double Polar(const std::string& concept_name) const;

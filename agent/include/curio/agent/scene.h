@@ -30,6 +30,8 @@ struct Recognition {
   std::vector<std::pair<std::string, double>> ranked;
   double unknown = 1.0;
   double gain = 0.0;
+  double uncertainty = 1.0;  // normalised Gini of the posterior incl. unknown (0 = certain)
+  double top_samples = 0.0;  // samples the top value's model was learned from
   /// The top value and its probability; ("", 0) when nothing is known.
   std::pair<std::string, double> Top() const {
     return ranked.empty() ? std::pair<std::string, double>{"", 0.0} : ranked.front();
@@ -68,6 +70,7 @@ struct TutorQuestion {
   std::vector<std::pair<std::string, double>> candidates;  // referents, most probable first
   std::string resolved;                                    // the referent once established
   std::set<std::string> excluded;  // candidates the tutor denied ("No." to a verification)
+  std::vector<std::pair<std::string, std::string>> referring;  // (concept, value) it named
 };
 
 /// What the tutor said about an object that the robot should learn (tellThis / answers).

@@ -115,6 +115,7 @@ class Tutor {
            const std::string& concept_name, const std::string& value, const std::string& text);
   void PutThird(double now, const std::string& requested_concept, const std::string& value);
   void AskQuestion(double now);
+  void AskQuestions(double now);  // lines 20-30 begin
   int LearnLine(const std::string& id) const;  // 4, 9 or 18
   std::string Noisy(const std::string& concept_name, const std::string& value);
   bool Learned(const std::string& id) const;
@@ -133,6 +134,8 @@ class Tutor {
   bool third_told_ = false;
   bool told_third_again_ = false;
   int third_updates_ = 0;
+  bool third_learned_ = false;             // lines 16 and 19 done: the questions may begin
+  std::string requested_concept_;          // concept of the robot's askForObject (line 12)
   std::vector<std::string> told_;          // objects the tutor told a value unasked
   std::deque<TutorEvent> pending_;
 };
