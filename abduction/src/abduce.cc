@@ -250,13 +250,10 @@ class Searcher {
 }  // namespace
 }  // namespace internal
 
-Result<AbductionResult> Abduce(const AbductionOptions& options, const KnowledgeBase& kb,
-                               const Problem& problem) {
-  CURIO_RETURN_IF_ERROR(options.Validate());
-  CURIO_RETURN_IF_ERROR(kb.Validate());
-  Timer timer;
-  CURIO_ASSIGN_OR_RETURN(internal::Compiled compiled,
-                         internal::Compile(kb, problem, options.max_depth));
+namespace {
+
+Result<AbductionResult> Search(const AbductionOptions& options, const internal::Compiled& compiled,
+                               const Timer& timer) {
   internal::Searcher s(options, compiled, /*exhaustive=*/false, 0);
   s.Run();
   AbductionResult out;
@@ -285,6 +282,45 @@ Result<AbductionResult> Abduce(const AbductionOptions& options, const KnowledgeB
                                                  : fmt::format("{:.6g}", best));
   }
   return out;
+}
+
+}  // namespace
+
+Result<CompiledKb> CompiledKb::Compile(KnowledgeBase kb, int max_depth) {
+  AbductionOptions o;
+  o.max_depth = max_depth;
+  CURIO_RETURN_IF_ERROR(o.Validate());
+  CURIO_RETURN_IF_ERROR(kb.Validate());
+  CompiledKb out;
+  CURIO_ASSIGN_OR_RETURN(internal::Compiled c, internal::CompileKb(kb, max_depth));
+  out.compiled_ = std::make_shared<const internal::Compiled>(std::move(c));
+  out.kb_ = std::make_shared<const KnowledgeBase>(std::move(kb));
+  out.max_depth_ = max_depth;
+  return out;
+}
+
+Result<AbductionResult> Abduce(const AbductionOptions& options, const CompiledKb& kb,
+                               const Problem& problem) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  if (kb.compiled_ == nullptr) return InvalidArgument("Abduce: the CompiledKb is empty");
+  Timer timer;
+  if (options.max_depth != kb.max_depth()) {
+    CURIO_ASSIGN_OR_RETURN(internal::Compiled compiled,
+                           internal::Compile(kb.kb(), problem, options.max_depth));
+    return Search(options, compiled, timer);
+  }
+  CURIO_ASSIGN_OR_RETURN(internal::Compiled compiled, internal::AddProblem(*kb.compiled_, problem));
+  return Search(options, compiled, timer);
+}
+
+Result<AbductionResult> Abduce(const AbductionOptions& options, const KnowledgeBase& kb,
+                               const Problem& problem) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  CURIO_RETURN_IF_ERROR(kb.Validate());
+  Timer timer;
+  CURIO_ASSIGN_OR_RETURN(internal::Compiled compiled,
+                         internal::Compile(kb, problem, options.max_depth));
+  return Search(options, compiled, timer);
 }
 
 Result<std::vector<Proof>> EnumerateAllProofs(const AbductionOptions& options,

@@ -80,7 +80,7 @@ bool SameTerm(const CTerm& a, const CTerm& b) {
 // The key position of each predicate: the argument that rule bodies most often fill with a head
 // variable or a constant, so that literals created by backchaining on goals with different
 // constants there fall into disjoint classes.
-void ComputeKeys(Compiled& c) {
+void ComputeKeys(Compiled& c, RuleTables& tables) {
   const auto pc = static_cast<std::size_t>(c.PredCount());
   std::vector<std::vector<int>> votes(pc);
   for (std::size_t p = 0; p < pc; ++p) votes[p].assign(static_cast<std::size_t>(c.pred_arity[p]), 0);
@@ -98,22 +98,20 @@ void ComputeKeys(Compiled& c) {
         if (a.lit.args[i].kind == Term::Kind::kConstant || head_pos(r, a.lit.args[i]) != kNone)
           ++votes[static_cast<std::size_t>(a.lit.pred)][i];
     }
-  c.canon_pos.assign(pc, kNone);
+  tables.canon_pos.assign(pc, kNone);
   for (std::size_t p = 0; p < pc; ++p) {
     int best = 0;
     for (std::size_t i = 0; i < votes[p].size(); ++i)
       if (votes[p][i] > best) {
         best = votes[p][i];
-        c.canon_pos[p] = static_cast<int>(i);
+        tables.canon_pos[p] = static_cast<int>(i);
       }
   }
   for (CRule& r : c.rules) {
-    r.usable = true;
     for (CAnte& a : r.body) {
       if (a.lit.pred == kNone) continue;
       const auto q = static_cast<std::size_t>(a.lit.pred);
-      if (a.mode == Mode::kProve && c.facts_by_pred[q].empty()) r.usable = false;
-      const int pos = c.canon_pos[q];
+      const int pos = tables.canon_pos[q];
       a.key = {};
       if (pos == kNone) continue;
       const CTerm& t = a.lit.args[static_cast<std::size_t>(pos)];
@@ -129,70 +127,82 @@ void ComputeKeys(Compiled& c) {
   }
 }
 
-void ComputeBoundTables(Compiled& c) {
-  ComputeKeys(c);
+// The rule tables of the bounds (State::LowerBound) for the predicates interned so far.
+// No clash of constants or functors between the two terms (variables match anything).
+bool ShallowUnifiable(const CTerm& a, const CTerm& b) {
+  if (a.kind == Term::Kind::kVariable || b.kind == Term::Kind::kVariable) return true;
+  if (a.kind != b.kind || a.sym != b.sym || a.args.size() != b.args.size()) return false;
+  for (std::size_t i = 0; i < a.args.size(); ++i)
+    if (!ShallowUnifiable(a.args[i], b.args[i])) return false;
+  return true;
+}
+bool ShallowUnifiable(const CLit& a, const CLit& b) {
+  if (a.pred != b.pred || a.args.size() != b.args.size()) return false;
+  for (std::size_t i = 0; i < a.args.size(); ++i)
+    if (!ShallowUnifiable(a.args[i], b.args[i])) return false;
+  return true;
+}
+
+void ComputeRuleTables(Compiled& c) {
+  auto tables = std::make_shared<RuleTables>();
+  RuleTables& t = *tables;
+  ComputeKeys(c, t);
   const int p_count = c.PredCount();
   const int d1 = c.max_depth + 1;
-  c.words = std::max(1, (p_count + 63) / 64);
-  const auto w = static_cast<std::size_t>(c.words);
-  c.reach.assign(static_cast<std::size_t>(p_count * d1), std::vector<std::uint64_t>(w, 0));
-  c.reach1 = c.reach;
+  t.words = std::max(1, (p_count + 63) / 64);
+  const auto w = static_cast<std::size_t>(t.words);
+  t.reach.assign(static_cast<std::size_t>(p_count * d1), std::vector<std::uint64_t>(w, 0));
+  t.reach1 = t.reach;
   auto idx = [&](int p, int r) { return static_cast<std::size_t>(p * d1 + r); };
   for (int p = 0; p < p_count; ++p)
-    c.reach[idx(p, 0)][static_cast<std::size_t>(p / 64)] |= std::uint64_t{1} << (p % 64);
+    t.reach[idx(p, 0)][static_cast<std::size_t>(p / 64)] |= std::uint64_t{1} << (p % 64);
   for (int r = 1; r < d1; ++r)
     for (int p = 0; p < p_count; ++p) {
-      std::vector<std::uint64_t>& set1 = c.reach1[idx(p, r)];
+      std::vector<std::uint64_t>& set1 = t.reach1[idx(p, r)];
       for (int ri : c.rules_by_pred[static_cast<std::size_t>(p)])
         for (const CAnte& a : c.rules[static_cast<std::size_t>(ri)].body) {
           if (a.lit.pred == kNone) continue;
-          const auto& sub = c.reach[idx(a.lit.pred, r - 1)];
+          const auto& sub = t.reach[idx(a.lit.pred, r - 1)];
           for (std::size_t k = 0; k < w; ++k) set1[k] |= sub[k];
         }
-      std::vector<std::uint64_t>& set = c.reach[idx(p, r)];
-      for (std::size_t k = 0; k < w; ++k) set[k] = c.reach[idx(p, 0)][k] | set1[k];
+      std::vector<std::uint64_t>& set = t.reach[idx(p, r)];
+      for (std::size_t k = 0; k < w; ++k) set[k] = t.reach[idx(p, 0)][k] | set1[k];
     }
-  // Leaves and the future-cost tables of the bounds (State::LowerBound).
   const double inf = std::numeric_limits<double>::infinity();
   const auto pc = static_cast<std::size_t>(p_count);
-  c.leaf.assign(pc, 0);
-  for (int p = 0; p < p_count; ++p)
-    c.leaf[static_cast<std::size_t>(p)] =
-        c.rules_by_pred[static_cast<std::size_t>(p)].empty() &&
-        c.facts_by_pred[static_cast<std::size_t>(p)].empty();
-  c.fixed_min.assign(pc, inf);
+  t.fixed_min.assign(pc, inf);
   for (const CRule& r : c.rules)
     for (const CAnte& a : r.body)
       if (a.lit.pred != kNone && a.fixed_cost)
-        c.fixed_min[static_cast<std::size_t>(a.lit.pred)] =
-            std::min(c.fixed_min[static_cast<std::size_t>(a.lit.pred)], *a.fixed_cost);
-  c.direct.assign(pc, {});
+        t.fixed_min[static_cast<std::size_t>(a.lit.pred)] =
+            std::min(t.fixed_min[static_cast<std::size_t>(a.lit.pred)], *a.fixed_cost);
+  t.direct.assign(pc, {});
   for (const CRule& r : c.rules)
     for (const CAnte& a : r.body)
       if (a.lit.pred != kNone && !a.fixed_cost && a.mode == Mode::kAssume)
-        c.direct[static_cast<std::size_t>(r.head.pred)].push_back({a.lit.pred, a.weight, a.key});
-  for (auto& d : c.direct)
+        t.direct[static_cast<std::size_t>(r.head.pred)].push_back({a.lit.pred, a.weight, a.key});
+  for (auto& d : t.direct)
     std::sort(d.begin(), d.end(), [](const Direct& a, const Direct& b) { return a.q < b.q; });
-  c.mm.assign(pc * pc * static_cast<std::size_t>(d1), inf);
-  c.deep.assign(pc * pc * static_cast<std::size_t>(d1), inf);
-  auto row_of = [&](std::vector<double>& t, int q, int r) {
-    return t.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(q * d1 + r)) * pc);
+  t.mm.assign(pc * pc * static_cast<std::size_t>(d1), inf);
+  t.deep.assign(pc * pc * static_cast<std::size_t>(d1), inf);
+  auto row_of = [&](std::vector<double>& table, int q, int r) {
+    return table.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(q * d1 + r)) * pc);
   };
   for (int r = 1; r < d1; ++r)
     for (int q = 0; q < p_count; ++q) {
-      auto row = row_of(c.mm, q, r);
-      auto deep = row_of(c.deep, q, r);
-      std::copy(row_of(c.mm, q, r - 1), row_of(c.mm, q, r - 1) + static_cast<std::ptrdiff_t>(pc),
+      auto row = row_of(t.mm, q, r);
+      auto deep = row_of(t.deep, q, r);
+      std::copy(row_of(t.mm, q, r - 1), row_of(t.mm, q, r - 1) + static_cast<std::ptrdiff_t>(pc),
                 row);
-      std::copy(row_of(c.deep, q, r - 1),
-                row_of(c.deep, q, r - 1) + static_cast<std::ptrdiff_t>(pc), deep);
+      std::copy(row_of(t.deep, q, r - 1),
+                row_of(t.deep, q, r - 1) + static_cast<std::ptrdiff_t>(pc), deep);
       for (int ri : c.rules_by_pred[static_cast<std::size_t>(q)])
         for (const CAnte& a : c.rules[static_cast<std::size_t>(ri)].body) {
           const int b = a.lit.pred;
           if (b == kNone || a.fixed_cost || a.mode != Mode::kAssume) continue;
           row[b] = std::min(row[b], a.weight);
           if (r >= 2) {
-            auto sub = row_of(c.mm, b, r - 1);
+            auto sub = row_of(t.mm, b, r - 1);
             for (std::size_t p = 0; p < pc; ++p) {
               const double v = a.weight * sub[static_cast<std::ptrdiff_t>(p)];
               row[static_cast<std::ptrdiff_t>(p)] = std::min(row[static_cast<std::ptrdiff_t>(p)], v);
@@ -202,71 +212,69 @@ void ComputeBoundTables(Compiled& c) {
           }
         }
     }
+  for (std::size_t ri = 0; ri < c.rules.size(); ++ri)
+    for (const CAnte& a : c.rules[ri].body)
+      if (a.lit.pred != kNone && a.fixed_cost && a.mode == Mode::kAssume) {
+        t.fixed.push_back({c.rules[ri].head.pred, a.lit.pred, *a.fixed_cost});
+        t.fixed_rule.push_back(static_cast<int>(ri));
+      }
+  if (!t.fixed.empty()) {
+    const std::size_t nr = c.rules.size();
+    t.rule_words = std::max(1, static_cast<int>((nr + 63) / 64));
+    const auto rw = static_cast<std::size_t>(t.rule_words);
+    t.rule_reach.assign(nr * static_cast<std::size_t>(d1), std::vector<std::uint64_t>(rw, 0));
+    for (std::size_t ri = 0; ri < nr; ++ri)
+      t.rule_reach[ri * static_cast<std::size_t>(d1)][ri / 64] |= std::uint64_t{1} << (ri % 64);
+    for (int st = 1; st < d1; ++st)
+      for (std::size_t ri = 0; ri < nr; ++ri) {
+        auto& set = t.rule_reach[ri * static_cast<std::size_t>(d1) + static_cast<std::size_t>(st)];
+        set = t.rule_reach[ri * static_cast<std::size_t>(d1) + static_cast<std::size_t>(st - 1)];
+        for (const CAnte& a : c.rules[ri].body) {
+          if (a.lit.pred == kNone || a.mode != Mode::kAssume) continue;
+          for (int r2 : c.rules_by_pred[static_cast<std::size_t>(a.lit.pred)]) {
+            if (!ShallowUnifiable(a.lit, c.rules[static_cast<std::size_t>(r2)].head)) continue;
+            const auto& sub = t.rule_reach[static_cast<std::size_t>(r2) * static_cast<std::size_t>(d1) +
+                                           static_cast<std::size_t>(st - 1)];
+            for (std::size_t k = 0; k < rw; ++k) set[k] |= sub[k];
+          }
+        }
+      }
+  }
+  c.tables = std::move(tables);
+}
+
+// What depends on the facts: leaves and the rules whose prove-mode antecedents can hold.
+void ComputeFactTables(Compiled& c) {
+  const auto pc = static_cast<std::size_t>(c.PredCount());
+  c.leaf.assign(pc, 0);
+  for (std::size_t p = 0; p < pc; ++p) c.leaf[p] = c.rules_by_pred[p].empty() && c.facts_by_pred[p].empty();
+  for (CRule& r : c.rules) {
+    r.usable = true;
+    for (const CAnte& a : r.body)
+      if (a.lit.pred != kNone && a.mode == Mode::kProve &&
+          c.facts_by_pred[static_cast<std::size_t>(a.lit.pred)].empty())
+        r.usable = false;
+  }
+}
+
+void AddFact(Compiled& c, Compiler& comp, const Literal& f) {
+  std::map<std::string, int> none;
+  CLit l = comp.Convert(f, none);
+  c.facts_by_pred[static_cast<std::size_t>(l.pred)].push_back(static_cast<int>(c.facts.size()));
+  c.facts.push_back(std::move(l));
 }
 
 }  // namespace
 
-Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int max_depth) {
+Result<Compiled> CompileKb(const KnowledgeBase& kb, int max_depth) {
   Compiled c;
   c.max_depth = max_depth;
   Compiler comp(c);
-  // Arity clashes between the problem and the KB (the KB itself was validated).
-  std::map<std::string, int> arity;
   for (const Rule& r : kb.rules) {
-    for (const Literal& h : r.head) arity.emplace(h.predicate, h.arity());
-    for (const Antecedent& a : r.body) arity.emplace(a.literal.predicate, a.literal.arity());
+    for (const Literal& h : r.head) c.name_arity.emplace(h.predicate, h.arity());
+    for (const Antecedent& a : r.body) c.name_arity.emplace(a.literal.predicate, a.literal.arity());
   }
-  for (const Literal& f : kb.facts) arity.emplace(f.predicate, f.arity());
-  auto check = [&](const Literal& l, const std::string& what) -> Status {
-    if (l.IsBuiltin()) {
-      if (l.arity() != 2)
-        return InvalidData(fmt::format("problem \"{}\": {} {}: built-in takes 2 arguments",
-                                       problem.name, what, l.ToString()),
-                           problem.where);
-      return Status::Ok();
-    }
-    auto [it, inserted] = arity.emplace(l.predicate, l.arity());
-    if (!inserted && it->second != l.arity())
-      return InvalidData(fmt::format("problem \"{}\": {} {}: arity clash: predicate \"{}\" has {} "
-                                     "argument(s) here and {} in the knowledge base",
-                                     problem.name, what, l.ToString(), l.predicate, l.arity(),
-                                     it->second),
-                         problem.where);
-    return Status::Ok();
-  };
-  for (const Observation& o : problem.observations) {
-    CURIO_RETURN_IF_ERROR(check(o.literal, "observation"));
-    if (!std::isfinite(o.cost) || o.cost < 0.0)
-      return InvalidData(fmt::format("problem \"{}\": observation {}: cost {} must be finite and "
-                                     ">= 0",
-                                     problem.name, o.literal.ToString(), o.cost),
-                         problem.where);
-  }
-  for (const Literal& f : problem.facts) {
-    CURIO_RETURN_IF_ERROR(check(f, "fact"));
-    if (!f.IsGround() || f.IsBuiltin())
-      return InvalidData(fmt::format("problem \"{}\": fact {} must be a ground non-built-in "
-                                     "literal",
-                                     problem.name, f.ToString()),
-                         problem.where);
-  }
-  for (const Literal& f : problem.negative_facts) {
-    CURIO_RETURN_IF_ERROR(check(f, "negative fact"));
-    if (!f.IsGround() || f.IsBuiltin())
-      return InvalidData(fmt::format("problem \"{}\": negative fact {} must be ground",
-                                     problem.name, f.ToString()),
-                         problem.where);
-  }
-
-  // Observations share one variable namespace.
-  std::map<std::string, int> obs_vars;
-  for (const Observation& o : problem.observations) {
-    c.obs.push_back(comp.Convert(o.literal, obs_vars));
-    c.obs_cost.push_back(o.cost);
-  }
-  c.obs_var_names.resize(obs_vars.size());
-  for (const auto& [name, i] : obs_vars) c.obs_var_names[static_cast<std::size_t>(i)] = name;
-
+  for (const Literal& f : kb.facts) c.name_arity.emplace(f.predicate, f.arity());
   for (const Rule& r : kb.rules) {
     std::map<std::string, int> vars;
     std::vector<CLit> heads;
@@ -317,20 +325,79 @@ Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int ma
       c.rules.push_back(std::move(cr));
     }
   }
-  auto add_fact = [&](const Literal& f) {
-    std::map<std::string, int> none;
-    CLit l = comp.Convert(f, none);
-    c.facts_by_pred[static_cast<std::size_t>(l.pred)].push_back(static_cast<int>(c.facts.size()));
-    c.facts.push_back(std::move(l));
+  for (const Literal& f : kb.facts) AddFact(c, comp, f);
+  c.kb_preds = c.PredCount();
+  ComputeRuleTables(c);
+  ComputeFactTables(c);
+  return c;
+}
+
+Result<Compiled> AddProblem(const Compiled& kb, const Problem& problem) {
+  Compiled c = kb;
+  Compiler comp(c);
+  auto check = [&](const Literal& l, const std::string& what) -> Status {
+    if (l.IsBuiltin()) {
+      if (l.arity() != 2)
+        return InvalidData(fmt::format("problem \"{}\": {} {}: built-in takes 2 arguments",
+                                       problem.name, what, l.ToString()),
+                           problem.where);
+      return Status::Ok();
+    }
+    auto [it, inserted] = c.name_arity.emplace(l.predicate, l.arity());
+    if (!inserted && it->second != l.arity())
+      return InvalidData(fmt::format("problem \"{}\": {} {}: arity clash: predicate \"{}\" has {} "
+                                     "argument(s) here and {} in the knowledge base",
+                                     problem.name, what, l.ToString(), l.predicate, l.arity(),
+                                     it->second),
+                         problem.where);
+    return Status::Ok();
   };
-  for (const Literal& f : kb.facts) add_fact(f);
-  for (const Literal& f : problem.facts) add_fact(f);
+  for (const Observation& o : problem.observations) {
+    CURIO_RETURN_IF_ERROR(check(o.literal, "observation"));
+    if (!std::isfinite(o.cost) || o.cost < 0.0)
+      return InvalidData(fmt::format("problem \"{}\": observation {}: cost {} must be finite and "
+                                     ">= 0",
+                                     problem.name, o.literal.ToString(), o.cost),
+                         problem.where);
+  }
+  for (const Literal& f : problem.facts) {
+    CURIO_RETURN_IF_ERROR(check(f, "fact"));
+    if (!f.IsGround() || f.IsBuiltin())
+      return InvalidData(fmt::format("problem \"{}\": fact {} must be a ground non-built-in "
+                                     "literal",
+                                     problem.name, f.ToString()),
+                         problem.where);
+  }
+  for (const Literal& f : problem.negative_facts) {
+    CURIO_RETURN_IF_ERROR(check(f, "negative fact"));
+    if (!f.IsGround() || f.IsBuiltin())
+      return InvalidData(fmt::format("problem \"{}\": negative fact {} must be ground",
+                                     problem.name, f.ToString()),
+                         problem.where);
+  }
+
+  // Observations share one variable namespace.
+  std::map<std::string, int> obs_vars;
+  for (const Observation& o : problem.observations) {
+    c.obs.push_back(comp.Convert(o.literal, obs_vars));
+    c.obs_cost.push_back(o.cost);
+  }
+  c.obs_var_names.resize(obs_vars.size());
+  for (const auto& [name, i] : obs_vars) c.obs_var_names[static_cast<std::size_t>(i)] = name;
+
+  for (const Literal& f : problem.facts) AddFact(c, comp, f);
   for (const Literal& f : problem.negative_facts) {
     std::map<std::string, int> none;
     c.negative.push_back(comp.Convert(f, none));
   }
-  ComputeBoundTables(c);
+  if (c.PredCount() != c.kb_preds) ComputeRuleTables(c);  // tables cover every predicate
+  ComputeFactTables(c);
   return c;
+}
+
+Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int max_depth) {
+  CURIO_ASSIGN_OR_RETURN(Compiled c, CompileKb(kb, max_depth));
+  return AddProblem(c, problem);
 }
 
 }  // namespace curio::abduction::internal

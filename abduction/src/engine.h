@@ -5,6 +5,7 @@
 // trail, and the depth-first branch and bound (see abduce.cc for the semantics).
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -70,6 +71,34 @@ struct Direct {
   AnteKey key;
 };
 
+/// Tables of the bounds that depend only on the rules and the depth limit, shared by every query
+/// on one compiled KB. Indexed [pred*(D+1)+r] (r: remaining depth) or [(p*(D+1)+r)*P + q].
+struct RuleTables {
+  int words = 1;                                     // bitset words per predicate set
+  std::vector<std::vector<std::uint64_t>> reach;     // preds reachable in 0..r steps
+  std::vector<std::vector<std::uint64_t>> reach1;    // preds produced by 1..r steps
+  // canon_pos[q]: the argument position that keys the classes of q (kNone: unkeyed).
+  std::vector<int> canon_pos;
+  // direct[p]: one-step productions from p (assume mode, weighted), sorted by q.
+  std::vector<std::vector<Direct>> direct;
+  // mm: least product of antecedent weights on a backchaining path of 1..r steps from p to q
+  // (infinity when none); deep: the same over paths of 2..r steps.
+  std::vector<double> mm;
+  std::vector<double> deep;
+  std::vector<double> fixed_min;  // least fixed antecedent cost of each predicate
+  struct FixedAnte {
+    int head, pred;
+    double cost;
+  };
+  std::vector<FixedAnte> fixed;  // the antecedents with a fixed cost (assume mode)
+  // rule_reach[(rule*(D+1)+s)]: rules reachable from `rule` by s or fewer backchaining steps along
+  // antecedents that can unify with the next rule's head (constants compared); filled only when
+  // `fixed` is not empty. fixed_rule[k]: the rule of fixed[k].
+  int rule_words = 1;
+  std::vector<std::vector<std::uint64_t>> rule_reach;
+  std::vector<int> fixed_rule;
+};
+
 /// The KB and one problem, interned: predicates are "name/arity" ids, symbols are ids.
 struct Compiled {
   std::vector<std::string> pred_names;  // "name" (arity in pred_arity)
@@ -77,6 +106,7 @@ struct Compiled {
   std::vector<std::string> symbols;
   std::unordered_map<std::string, int> pred_ids;
   std::unordered_map<std::string, int> symbol_ids;
+  std::unordered_map<std::string, int> name_arity;  // predicate name -> arity (clash checks)
   std::vector<CRule> rules;
   std::vector<std::vector<int>> rules_by_pred;
   std::vector<CLit> facts;
@@ -86,29 +116,23 @@ struct Compiled {
   std::vector<CLit> obs;
   std::vector<double> obs_cost;
   std::vector<std::string> obs_var_names;
-  // Bound tables, indexed [pred][remaining depth].
   int max_depth = 0;
-  int words = 1;                                     // bitset words per predicate set
-  std::vector<std::vector<std::uint64_t>> reach;     // [pred*(D+1)+r] -> bitset of preds
-  // reach1[pred*(D+1)+r]: predicates of the literals produced by 1..r backchaining steps.
-  std::vector<std::vector<std::uint64_t>> reach1;
-  // canon_pos[q]: the argument position that keys the classes of q (kNone: unkeyed).
-  std::vector<int> canon_pos;
-  // direct[p]: one-step productions from p (assume mode, weighted), sorted by q.
-  std::vector<std::vector<Direct>> direct;
-  // deep[(p*(D+1)+r)*P + q]: least multiplier over paths of 2..r steps from p to q.
-  std::vector<double> deep;
+  int kb_preds = 0;  // predicates of the KB; the tables cover exactly these
+  std::shared_ptr<const RuleTables> tables;
+  const RuleTables& t() const { return *tables; }
   // Predicates with neither rules nor facts: their literals can only be assumed or factored.
   std::vector<char> leaf;
-  // mm[(q*(D+1)+r)*P + p]: least product of antecedent weights on a backchaining path of 1..r
-  // steps from q to p (infinity when none); fixed_min[p]: least fixed antecedent cost of p.
-  std::vector<double> mm;
-  std::vector<double> fixed_min;
   int PredCount() const { return static_cast<int>(pred_names.size()); }
 };
 
-/// Compiles `kb` + `problem` (KB facts and problem facts together). Errors: arity clashes between
-/// the problem and the KB, unsupported head equalities.
+/// Compiles the rules and facts of `kb` (validated by the caller) for searches of depth
+/// `max_depth`. Errors: unsupported head equalities.
+Result<Compiled> CompileKb(const KnowledgeBase& kb, int max_depth);
+/// Adds `problem` (observations, facts, negative facts) to a copy of a compiled KB; the rule
+/// tables are shared unless the problem brings predicates the KB lacks. Errors: arity clashes
+/// between the problem and the KB, non-ground facts, bad costs.
+Result<Compiled> AddProblem(const Compiled& kb, const Problem& problem);
+/// CompileKb + AddProblem.
 Result<Compiled> Compile(const KnowledgeBase& kb, const Problem& problem, int max_depth);
 
 enum class Fate : std::uint8_t { kOpen, kAssumed, kProved, kBackchained, kFactored, kAsserted };
@@ -211,7 +235,10 @@ class State {
   /// True when an open goal could still create a literal of q above the depth limit (so that it
   /// may be backchained on).
   bool Explainable(int q) const;
-  bool Unifiable(int a, int b) const;  // no constant clash between the two terms
+  bool Unifiable(int a, int b) const;
+  /// No clash of constants or functors between the goal's arguments and a rule head.
+  bool TermFits(int cell, const CTerm& t) const;
+  bool HeadFits(const Goal& g, const CLit& head) const;  // no constant clash between the two terms
   void Modify(int gi);  // records goals_[gi] before a change
   void SetPay(int root, double gmin, bool explained, int explainer);
   Term Resolve(int c) const;
@@ -255,6 +282,9 @@ class State {
   mutable std::vector<DualClient> scratch_dual_;
   mutable std::unordered_map<std::int64_t, int> scratch_class_ids_;
   mutable std::vector<double> scratch_future_;
+  // Least cost of a literal created by a fixed-cost antecedent, or below one, that the open goals
+  // can still reach.
+  mutable std::vector<double> scratch_fixed_;
   mutable std::vector<int> scratch_leaf_;
   mutable std::vector<std::pair<int, double>> scratch_buckets_;
   mutable std::vector<int> by_pred_start_, by_pred_items_;  // goals grouped by predicate (CSR)

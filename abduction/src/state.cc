@@ -354,7 +354,7 @@ bool State::Apply(const AbductionOptions& o, const Choice& ch) {
 //      cost; goals that can only be assumed or backchained pay what ClientsBound gives them.
 double State::LowerBound() const {
   const int d1 = c_.max_depth + 1;
-  const std::size_t w = U(c_.words);
+  const std::size_t w = U(c_.t().words);
   const std::size_t pc = U(c_.PredCount());
   const double inf = std::numeric_limits<double>::infinity();
   scratch_once_.assign(w, 0);
@@ -382,14 +382,44 @@ double State::LowerBound() const {
   for (int j : agenda_) {
     const Goal& g = goals_[U(j)];
     const int r = g.mode == Mode::kAssume ? std::max(0, c_.max_depth - g.depth) : 0;
-    const auto& set = c_.reach[U(g.pred * d1 + r)];
+    const auto& set = c_.t().reach[U(g.pred * d1 + r)];
     for (std::size_t k = 0; k < w; ++k) scratch_once_[k] |= set[k];
     count_bits(set, scratch_count_);
     if (r >= 1) {
-      count_bits(c_.reach1[U(g.pred * d1 + r)], scratch_fcount_);
-      const double* row = c_.mm.data() + U(g.pred * d1 + r) * pc;
+      count_bits(c_.t().reach1[U(g.pred * d1 + r)], scratch_fcount_);
+      const double* row = c_.t().mm.data() + U(g.pred * d1 + r) * pc;
       for (std::size_t p = 0; p < pc; ++p)
         if (row[p] < inf) scratch_future_[p] = std::min(scratch_future_[p], g.cost * row[p]);
+    }
+  }
+  // Fixed-cost antecedents of rules the open goals can still use: a literal created at fixed
+  // cost F, and everything below it, costs at least F times the weights on the way.
+  scratch_fixed_.assign(pc, inf);
+  for (std::size_t fk = 0; fk < c_.t().fixed.size(); ++fk) {
+    const RuleTables::FixedAnte& fa = c_.t().fixed[fk];
+    const int target = c_.t().fixed_rule[fk];
+    bool reachable = false;
+    for (int j : agenda_) {
+      const Goal& g = goals_[U(j)];
+      const int r = g.mode == Mode::kAssume ? c_.max_depth - g.depth : 0;
+      if (r < 1 || !bit(c_.t().reach[U(g.pred * d1 + r - 1)], fa.head)) continue;
+      // A rule of g's predicate whose head fits g and that leads to the fixed antecedent's rule.
+      for (int ri : c_.rules_by_pred[U(g.pred)]) {
+        if (!HeadFits(g, c_.rules[U(ri)].head)) continue;
+        const auto& set = c_.t().rule_reach[U(ri * d1 + r - 1)];
+        if ((set[U(target / 64)] >> (target % 64)) & 1U) {
+          reachable = true;
+          break;
+        }
+      }
+      if (reachable) break;
+    }
+    if (!reachable) continue;
+    scratch_fixed_[U(fa.pred)] = std::min(scratch_fixed_[U(fa.pred)], fa.cost);
+    if (c_.max_depth >= 2) {
+      const double* row = c_.t().mm.data() + U(fa.pred * d1 + c_.max_depth) * pc;
+      for (std::size_t q = 0; q < pc; ++q)
+        scratch_fixed_[q] = std::min(scratch_fixed_[q], fa.cost * row[q]);
     }
   }
   double lb = 0.0;
@@ -429,7 +459,7 @@ double State::LowerBound() const {
     const int pred = goals_[U(scratch_leaf_[s])].pred;
     std::size_t e = s;
     while (e < scratch_leaf_.size() && goals_[U(scratch_leaf_[e])].pred == pred) ++e;
-    const double future = std::min(scratch_future_[U(pred)], c_.fixed_min[U(pred)]);
+    const double future = std::min(scratch_future_[U(pred)], scratch_fixed_[U(pred)]);
     double all_min = future;
     double open_min = future;
     for (std::size_t k = s; k < e; ++k) {
@@ -499,6 +529,23 @@ double State::LowerBound() const {
   return lb;
 }
 
+bool State::TermFits(int cell, const CTerm& t) const {
+  const Cell& c = cells_[U(Find(cell))];
+  if (c.kind == Term::Kind::kVariable || t.kind == Term::Kind::kVariable) return true;
+  if (c.kind != t.kind || c.sym != t.sym) return false;
+  if (c.kind == Term::Kind::kConstant) return true;
+  if (c.n != static_cast<int>(t.args.size())) return false;
+  for (int i = 0; i < c.n; ++i)
+    if (!TermFits(cell_args_[U(c.first + i)], t.args[U(i)])) return false;
+  return true;
+}
+
+bool State::HeadFits(const Goal& g, const CLit& head) const {
+  for (int a = 0; a < g.n; ++a)
+    if (!TermFits(lit_args_[U(g.first + a)], head.args[U(a)])) return false;
+  return true;
+}
+
 bool State::Unifiable(int a, int b) const {
   a = Find(a);
   b = Find(b);
@@ -515,13 +562,13 @@ bool State::Unifiable(int a, int b) const {
 double State::ClassCost(int q, int k) const {
   const int d1 = c_.max_depth + 1;
   const std::size_t pc = U(c_.PredCount());
-  double f = c_.fixed_min[U(q)];
+  double f = scratch_fixed_[U(q)];
   for (int i : agenda_) {
     const Goal& o = goals_[U(i)];
     if (o.mode != Mode::kAssume) continue;
     const int r = c_.max_depth - o.depth;
     if (r < 1) continue;
-    const std::vector<Direct>& d = c_.direct[U(o.pred)];
+    const std::vector<Direct>& d = c_.t().direct[U(o.pred)];
     auto it = std::lower_bound(d.begin(), d.end(), q,
                                [](const Direct& e, int v) { return e.q < v; });
     for (; it != d.end() && it->q == q; ++it) {
@@ -540,7 +587,7 @@ double State::ClassCost(int q, int k) const {
       }
       if (ok) f = std::min(f, o.cost * it->w);
     }
-    if (r >= 2) f = std::min(f, o.cost * c_.deep[U(o.pred * d1 + r) * pc + U(q)]);
+    if (r >= 2) f = std::min(f, o.cost * c_.t().deep[U(o.pred * d1 + r) * pc + U(q)]);
   }
   return f;
 }
@@ -549,11 +596,14 @@ bool State::Explainable(int q) const {
   if (c_.leaf[U(q)]) return false;
   const int d1 = c_.max_depth + 1;
   const std::size_t pc = U(c_.PredCount());
+  // mm ignores antecedents with a fixed cost; any goal that may still backchain twice could
+  // create one of those above the depth limit.
+  const bool fixed = scratch_fixed_[U(q)] < std::numeric_limits<double>::infinity();
   for (int i : agenda_) {
     const Goal& o = goals_[U(i)];
     const int r = c_.max_depth - o.depth;
     if (o.mode == Mode::kAssume && r >= 2 &&
-        c_.mm[U(o.pred * d1 + r) * pc + U(q)] < std::numeric_limits<double>::infinity())
+        (fixed || c_.t().mm[U(o.pred * d1 + r) * pc + U(q)] < std::numeric_limits<double>::infinity()))
       return true;
   }
   return false;
@@ -592,7 +642,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
     const std::int64_t key = static_cast<std::int64_t>(q) * nsym + (k + 1);
     auto [it, inserted] = scratch_class_ids_.emplace(key, kNone);
     if (!inserted) return it->second;
-    const int pos = c_.canon_pos[U(q)];
+    const int pos = c_.t().canon_pos[U(q)];
     for (int bi = by_pred_start_[U(q)]; bi < by_pred_start_[U(q) + 1]; ++bi) {
       if (k == kNone) return kNone;
       const Goal& o = goals_[U(by_pred_items_[U(bi)])];
@@ -611,7 +661,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
     DualRule dr{static_cast<int>(scratch_rule_classes_.size()), 0, 0.0};
     for (const CAnte& ante : rule.body) {
       const int q = ante.lit.pred;
-      if (q == kNone || ante.mode != Mode::kAssume || ante.fixed_cost) continue;
+      if (q == kNone || ante.mode != Mode::kAssume) continue;  // fixed costs: in ClassCost
       if (!c_.facts_by_pred[U(q)].empty()) continue;
       int k = kNone;
       switch (ante.key.kind) {
@@ -657,7 +707,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
       for (const CAnte& ante : rule.body) {
         const int q = ante.lit.pred;
         if (q == kNone || c_.leaf[U(q)]) continue;
-        const int pos = c_.canon_pos[U(q)];
+        const int pos = c_.t().canon_pos[U(q)];
         const bool known = pos != kNone && ante.key.kind == AnteKey::kTied && key_of(ante.key.hp) != kNone;
         for (int ri2 : c_.rules_by_pred[U(q)])
           mark_unknown(c_.rules[U(ri2)], [&](int hp) { return known && hp == pos ? 0 : kNone; });
@@ -668,7 +718,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
     const Goal& g = goals_[U(j)];
     const int r = std::max(0, c_.max_depth - g.depth);
     // Another literal could factor with g: assuming it may cost nothing.
-    const bool own = r >= 1 && ((c_.reach1[U(g.pred * d1 + r)][U(g.pred / 64)] >> (g.pred % 64)) & 1U);
+    const bool own = r >= 1 && ((c_.t().reach1[U(g.pred * d1 + r)][U(g.pred / 64)] >> (g.pred % 64)) & 1U);
     bool sharable = scratch_fcount_[U(g.pred)] - (own ? 1 : 0) > 0;
     for (int bi = by_pred_start_[U(g.pred)]; bi < by_pred_start_[U(g.pred) + 1] && !sharable; ++bi) {
       const int i = by_pred_items_[U(bi)];
@@ -719,7 +769,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
     const int cls = scratch_pending_[pi];
     const int q = scratch_classes_[U(cls)].q;
     const int k = scratch_classes_[U(cls)].k;
-    const int pos = c_.canon_pos[U(q)];
+    const int pos = c_.t().canon_pos[U(q)];
     DualClient client{~cls, scratch_classes_[U(cls)].slack, 0.0,
                       static_cast<int>(scratch_rules_.size()), 0};
     scratch_classes_[U(cls)].slack = 0.0;  // set to the class's dual value below

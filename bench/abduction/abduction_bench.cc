@@ -1,8 +1,12 @@
 // SPDX-License-Identifier: MIT
 // curio abduction speed on generated Ng & Mooney-sized plan-recognition KBs (about 180 rules,
 // 10-15 observations per problem) at depths 1-3, and on a George-sized intention query.
-// Counters: median_ms / max_ms per problem, optimal = problems solved to proven optimality.
+// Counters: median_ms / max_ms = thread CPU time per problem (the machine is shared; wall time in
+// median_wall_ms), optimal = problems solved to proven optimality within the time limit. The KB
+// is compiled once per depth (CompiledKb) outside the timed region, as a client would.
 #include <benchmark/benchmark.h>
+
+#include <time.h>
 
 #include <algorithm>
 #include <string>
@@ -36,10 +40,22 @@ const PlanRecognitionSet& Set(bool variables) {
   return variables ? vars : constants;
 }
 
-void Report(benchmark::State& state, std::vector<double> ms, int optimal, std::size_t rules) {
-  std::sort(ms.begin(), ms.end());
-  state.counters["median_ms"] = ms[ms.size() / 2];
-  state.counters["max_ms"] = ms.back();
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 == 1 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+void Report(benchmark::State& state, const std::vector<double>& ms,
+            const std::vector<double>& wall_ms, int optimal, std::size_t rules) {
+  state.counters["median_ms"] = Median(ms);
+  state.counters["max_ms"] = *std::max_element(ms.begin(), ms.end());
+  state.counters["median_wall_ms"] = Median(wall_ms);
   state.counters["optimal"] = optimal;
   state.counters["problems"] = static_cast<double>(ms.size());
   state.counters["rules"] = static_cast<double>(rules);
@@ -50,26 +66,35 @@ void RunSet(benchmark::State& state, bool variables, bool enumerate) {
   AbductionOptions o;
   o.max_depth = static_cast<int>(state.range(0));
   o.time_limit_s = kTimeLimitS;
+  auto compiled = CompiledKb::Compile(set.kb, o.max_depth);
+  if (!compiled.ok()) {
+    state.SkipWithError(compiled.error().message().c_str());
+    return;
+  }
   std::vector<double> ms;
+  std::vector<double> wall_ms;
   int optimal = 0;
   for (auto _ : state) {
     ms.clear();
+    wall_ms.clear();
     optimal = 0;
     for (const Problem& p : set.problems) {
       curio::Timer t;
+      const double cpu0 = ThreadCpuSeconds();
       if (enumerate) {
         auto all = EnumerateAllProofs(o, set.kb, p, 200'000);
         benchmark::DoNotOptimize(all);
         optimal += all.ok() ? 1 : 0;
       } else {
-        auto r = Abduce(o, set.kb, p);
+        auto r = Abduce(o, *compiled, p);
         benchmark::DoNotOptimize(r);
         optimal += (r.ok() && r->summary.proven_optimal) ? 1 : 0;
       }
-      ms.push_back(t.ElapsedSeconds() * 1e3);
+      ms.push_back((ThreadCpuSeconds() - cpu0) * 1e3);
+      wall_ms.push_back(t.ElapsedSeconds() * 1e3);
     }
   }
-  Report(state, ms, optimal, set.kb.rules.size());
+  Report(state, ms, wall_ms, optimal, set.kb.rules.size());
 }
 
 void BM_Abduce_PlanRecognition(benchmark::State& state) { RunSet(state, false, false); }
@@ -83,8 +108,10 @@ BENCHMARK(BM_Abduce_PlanRecognitionVariables)->DenseRange(1, 3)->Unit(benchmark:
 void BM_Enumerate_PlanRecognition(benchmark::State& state) { RunSet(state, false, true); }
 BENCHMARK(BM_Enumerate_PlanRecognition)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// A George-sized intention query: 24 rules, 5 observations ("The red object is a coke can").
-void BM_Abduce_GeorgeIntention(benchmark::State& state) {
+// A George-sized intention query: 24 rules, 1-5 observations ("The red object is a coke can").
+// Baseline: Abduce on the KnowledgeBase (validated and compiled on every call); Compiled: the
+// same queries on one CompiledKb.
+void GeorgeQuery(benchmark::State& state, bool compiled_kb) {
   const std::string dir = std::string(CURIO_SOURCE_DIR) + "/tests/data/abduction/";
   auto kb = ReadDocument(dir + "george_intentions.abd");
   auto obs = ReadDocument(dir + "george_utterances.abd");
@@ -94,9 +121,14 @@ void BM_Abduce_GeorgeIntention(benchmark::State& state) {
   }
   const Problem& p = obs->problems[static_cast<std::size_t>(state.range(0))];
   AbductionOptions o;
+  auto compiled = CompiledKb::Compile(kb->kb, o.max_depth);
+  if (!compiled.ok()) {
+    state.SkipWithError(compiled.error().message().c_str());
+    return;
+  }
   bool optimal = true;
   for (auto _ : state) {
-    auto r = Abduce(o, kb->kb, p);
+    auto r = compiled_kb ? Abduce(o, *compiled, p) : Abduce(o, kb->kb, p);
     optimal = optimal && r.ok() && r->summary.proven_optimal;
     benchmark::DoNotOptimize(r);
   }
@@ -105,7 +137,10 @@ void BM_Abduce_GeorgeIntention(benchmark::State& state) {
   state.counters["rules"] = static_cast<double>(kb->kb.rules.size());
   state.counters["observations"] = static_cast<double>(p.observations.size());
 }
+void BM_Abduce_GeorgeIntention(benchmark::State& state) { GeorgeQuery(state, false); }
 BENCHMARK(BM_Abduce_GeorgeIntention)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
+void BM_Abduce_GeorgeIntentionCompiled(benchmark::State& state) { GeorgeQuery(state, true); }
+BENCHMARK(BM_Abduce_GeorgeIntentionCompiled)->DenseRange(0, 4)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

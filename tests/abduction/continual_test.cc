@@ -151,5 +151,69 @@ TEST(abduction_Continual, ResolveDispatchesAssertionsToASolver) {
   EXPECT_TRUE(Has(ca.Gaps(), "verified(type(o2, coke_can))"));
 }
 
+// ---- A KB compiled once and reused across queries. ----
+
+std::string Describe(const AbductionResult& r) {
+  std::string s = std::to_string(r.summary.proven_optimal) + " " + std::to_string(r.proofs.size());
+  for (const Proof& p : r.proofs) {
+    s += " | " + std::to_string(p.cost);
+    for (const ProofNode& n : p.nodes) s += " " + n.literal.ToString() + ":" + std::string(FateName(n.fate));
+  }
+  return s;
+}
+
+TEST(abduction_CompiledKb, SameProofsAsCompilingPerQuery) {
+  George g = Load();
+  AbductionOptions o;
+  o.k_best = 2;
+  Result<CompiledKb> kb = CompiledKb::Compile(g.kb.kb, o.max_depth);
+  ASSERT_TRUE(kb.ok()) << kb.error();
+  EXPECT_EQ(kb->max_depth(), o.max_depth);
+  EXPECT_EQ(kb->kb().rules.size(), g.kb.kb.rules.size());
+  for (int pass = 0; pass < 2; ++pass)  // reuse does not change anything
+    for (const Problem& p : g.utterances.problems) {
+      Result<AbductionResult> once = Abduce(o, *kb, p);
+      Result<AbductionResult> fresh = Abduce(o, g.kb.kb, p);
+      ASSERT_TRUE(once.ok() && fresh.ok()) << p.name;
+      EXPECT_EQ(Describe(*once), Describe(*fresh)) << p.name;
+    }
+}
+
+TEST(abduction_CompiledKb, ProblemsWithNewPredicatesFactsAndAnotherDepth) {
+  Result<Document> d = ParseDocument(
+      "r1: p(X)^0.6, q(X)? -> a(X).\n"
+      "r2: p(Y)^0.6, s(Y)^0.6 -> b(Y).\n"
+      "problem none.\nobs a(c) : 10.\nobs b(c) : 10.\n"
+      "problem fact.\nfact q(c).\nobs a(c) : 10.\nobs b(c) : 10.\n"
+      "problem new.\nobs a(c) : 10.\nobs z(c, d) : 4.\n",
+      "t.abd", Syntax::kNative);
+  ASSERT_TRUE(d.ok()) << d.error();
+  Result<CompiledKb> kb = CompiledKb::Compile(d->kb, 2);
+  ASSERT_TRUE(kb.ok()) << kb.error();
+  for (int depth : {2, 1, 3}) {
+    AbductionOptions o;
+    o.max_depth = depth;
+    for (std::size_t i = 0; i < 3; ++i) {
+      Result<AbductionResult> once = Abduce(o, *kb, d->problems[i]);
+      Result<AbductionResult> fresh = Abduce(o, d->kb, d->problems[i]);
+      ASSERT_TRUE(once.ok() && fresh.ok()) << d->problems[i].name;
+      EXPECT_EQ(Describe(*once), Describe(*fresh)) << d->problems[i].name << " depth " << depth;
+    }
+  }
+  // q(c) proved from the problem's fact makes r1 usable: p(c) is shared, 6 + 6 = 12 < 20.
+  AbductionOptions o;
+  o.max_depth = 2;
+  EXPECT_NEAR(Abduce(o, *kb, d->problems[0])->proofs[0].cost, 20.0, 1e-9);
+  EXPECT_NEAR(Abduce(o, *kb, d->problems[1])->proofs[0].cost, 12.0, 1e-9);
+  EXPECT_NEAR(Abduce(o, *kb, d->problems[2])->proofs[0].cost, 14.0, 1e-9);
+  // Arity clashes with the compiled KB are still located errors.
+  Problem bad;
+  bad.name = "clash";
+  bad.observations.push_back({{"a", {Term::Const("c"), Term::Const("d")}}, 10.0});
+  Result<AbductionResult> clash = Abduce(o, *kb, bad);
+  ASSERT_FALSE(clash.ok());
+  EXPECT_NE(clash.error().message().find("arity clash"), std::string::npos) << clash.error();
+}
+
 }  // namespace
 }  // namespace curio::abduction

@@ -164,8 +164,17 @@ std::string RandomKb(Rng& rng, int n_rules, int n_obs) {
     const int n_body = static_cast<int>(rng.UniformInt(1, 2));
     kb += "r" + std::to_string(r) + ": ";
     for (int b = 0; b < n_body; ++b) {
-      kb += (b ? ", " : "") + lit(static_cast<int>(rng.UniformInt(0, 4)), false);
-      if (rng.Uniform() < 0.5) kb += "^" + std::to_string(0.2 + 0.1 * static_cast<double>(rng.UniformInt(0, 8)));
+      const double mode = rng.Uniform();
+      kb += b ? ", " : "";
+      if (mode < 0.08) kb += "!";  // assert
+      kb += lit(static_cast<int>(rng.UniformInt(0, 4)), false);
+      if (mode >= 0.08 && mode < 0.14) {
+        kb += "?";  // prove
+      } else if (mode >= 0.14 && mode < 0.26) {
+        kb += ":" + std::to_string(static_cast<int>(rng.UniformInt(1, 4)));  // fixed cost
+      } else if (rng.Uniform() < 0.5) {
+        kb += "^" + std::to_string(0.2 + 0.1 * static_cast<double>(rng.UniformInt(0, 8)));
+      }
     }
     kb += " -> " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
   }

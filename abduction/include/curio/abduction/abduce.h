@@ -95,6 +95,35 @@ struct AbductionResult {
   Summary summary;
 };
 
+namespace internal {
+struct Compiled;
+}
+
+/// A knowledge base validated and compiled once — symbols and predicates interned, rules indexed
+/// by head, the rule tables of the bounds built for one depth limit — for many queries. Copies
+/// share the compiled form; it is immutable, so threads may query one CompiledKb at once.
+class CompiledKb {
+ public:
+  /// Validates `kb` (KnowledgeBase::Validate) and compiles it for searches with
+  /// AbductionOptions::max_depth == max_depth (in [0, 64]).
+  static Result<CompiledKb> Compile(KnowledgeBase kb, int max_depth = 3);
+  const KnowledgeBase& kb() const { return *kb_; }
+  int max_depth() const { return max_depth_; }
+
+ private:
+  friend Result<AbductionResult> Abduce(const AbductionOptions&, const CompiledKb&,
+                                        const Problem&);
+  std::shared_ptr<const KnowledgeBase> kb_;
+  std::shared_ptr<const internal::Compiled> compiled_;
+  int max_depth_ = 0;
+};
+
+/// Abduce on a compiled KB: only the problem is interned per call (the rule tables are shared
+/// unless the problem brings predicates the KB lacks). When options.max_depth differs from the
+/// depth the KB was compiled for, the KB is compiled again for this call (same result, slower).
+Result<AbductionResult> Abduce(const AbductionOptions& options, const CompiledKb& kb,
+                               const Problem& problem);
+
 /// Finds the k least-cost proofs of `problem` from `kb` (Hobbs et al. 1993 §4: a goal of cost c
 /// is proved from a fact at cost 0, assumed at cost c, factored with an earlier literal of the
 /// same predicate — the merged literal costs the minimum of the two (Stickel 1991 §3) — or
