@@ -73,6 +73,7 @@ struct RunArgs {
     j["foveal_radius_px"] = replay.foveal_radius_px;
     j["stable_only"] = replay.stable_only;
     j["stable_after"] = replay.stable_after;
+    j["grabcut"] = replay.attention.refine_masks;
     return j;
   }
 };
@@ -513,6 +514,9 @@ void Register_run(CLI::App& app, CommandRegistry& registry) {
                 "checkpoint_every");
   registry.Bind(c, "--max-cycles", ra->max_cycles, "stop after this many agent cycles", "max_cycles");
   registry.Bind(c, "--tail", ra->replay.tail, "seconds to go on after the last recorded event", "tail");
+  registry.BindFlag(c, "--grabcut", ra->replay.attention.refine_masks,
+                    "refine each SOI mask with GrabCut (better masks, about twice the perception time)",
+                    "grabcut");
   registry.Bind(c, "--stable-after", ra->replay.stable_after,
                 "tracker matches before a SOI is a proto-object (0: from the frame rate)", "stable_after");
 }

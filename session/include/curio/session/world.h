@@ -103,8 +103,8 @@ struct Scene {
 /// noise sigma(z) = a + b (z - 0.4)^2 and Khoshelham & Elberink (Sensors 2012) for disparity
 /// quantisation (1/8 pixel steps, baseline 7.5 cm): the quantisation step grows with z² too.
 struct SensorModel {
-  double noise_a = 0.0012;           // metres
-  double noise_b = 0.0019;           // 1/metre
+  double noise_a = 0.0005;           // metres (calibrated on the mOSD tables, tests/session/noise_test.cc)
+  double noise_b = 0.0016;           // 1/metre
   double baseline = 0.075;           // projector-camera baseline (metres)
   double disparity_focal = 580.0;    // IR camera focal length used for the disparity (pixels)
   double disparity_subpixel = 8.0;   // disparity steps per pixel
