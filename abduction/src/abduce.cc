@@ -63,8 +63,6 @@ namespace internal {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Relative growth of the IDA* threshold between iterations.
-constexpr double kThresholdStep = 0.02;
 
 class Searcher {
  public:
@@ -82,26 +80,22 @@ class Searcher {
       Recurse(0.0);
       return;
     }
-    // Iterative deepening on the bound (IDA*, Korf 1985) around a depth-first branch and bound:
-    // an iteration explores only the partial proofs whose bound is within the threshold, so the
-    // search never wanders in the region between the optimum and a poor first incumbent.
+    // Two passes: first only the partial proofs whose bound does not exceed the root's (when the
+    // bound is tight this finds and proves the optimum without looking further; IDA*, Korf 1985,
+    // with one threshold), then plain depth-first branch and bound. More thresholds were measured
+    // to cost more than they save (the first incumbent is good once the bound is).
     const double root = state_.LowerBound();
     summary_.root_lower_bound = root;
     proven_lb_ = root;
-    double threshold = root;
-    for (;;) {
-      threshold_ = threshold;
-      next_threshold_ = kInf;
-      Recurse(root);
-      if (stopped()) return;
-      const bool enough = static_cast<int>(proofs_.size()) >= o_.k_best;
-      if (enough && proofs_.back().cost <= threshold + o_.epsilon) break;
-      if (next_threshold_ == kInf) break;  // nothing was cut by the threshold: exhausted
-      proven_lb_ = next_threshold_;
-      threshold = std::max(next_threshold_, threshold + std::max(10 * o_.epsilon,
-                                                                 kThresholdStep * threshold));
-    }
+    threshold_ = root;
+    next_threshold_ = kInf;
+    Recurse(root);
+    if (stopped()) return;
+    const bool enough = static_cast<int>(proofs_.size()) >= o_.k_best;
+    if ((enough && proofs_.back().cost <= root + o_.epsilon) || next_threshold_ == kInf) return;
+    proven_lb_ = next_threshold_;
     threshold_ = kInf;
+    Recurse(root);
   }
 
   std::vector<Proof>& proofs() { return proofs_; }
