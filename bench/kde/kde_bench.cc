@@ -129,8 +129,12 @@ void BM_FewShot_Uci(benchmark::State& state) {
           state.SkipWithError(r.error().ToString().c_str());
           return;
         }
-        csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f}\n", k, seed, r->accuracy,
-                           r->accuracy_with_unknown, r->unknown_rate);
+        csv += fmt::format("{},{},{:.6f},{:.6f},{:.6f}\n",
+                           k,
+                           seed,
+                           r->accuracy,
+                           r->accuracy_with_unknown,
+                           r->unknown_rate);
         acc += r->accuracy;
         unk += r->unknown_rate;
       }
@@ -138,7 +142,8 @@ void BM_FewShot_Uci(benchmark::State& state) {
       state.counters[fmt::format("unknown_{}", k)] = unk / kSeeds;
     }
     const std::string out = "kde_fewshot_" + name;
-    if (Status st = WriteFileAtomically(out, csv); !st.ok()) state.SkipWithError(st.ToString().c_str());
+    if (Status st = WriteFileAtomically(out, csv); !st.ok())
+      state.SkipWithError(st.ToString().c_str());
   }
 }
 BENCHMARK(BM_FewShot_Uci)->DenseRange(0, 2)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -163,7 +168,9 @@ void BM_OnlineKde_Update(benchmark::State& state) {
   }
   state.counters["components"] = kde.num_components();
 }
-BENCHMARK(BM_OnlineKde_Update)->ArgsProduct({{2, 4, 13, 30}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OnlineKde_Update)
+    ->ArgsProduct({{2, 4, 13, 30}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace curio::kde

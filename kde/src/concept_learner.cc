@@ -26,7 +26,8 @@ Status Positive(double v, std::string_view field) {
 }
 Status Probability(double v, std::string_view field) {
   if (v >= 0.0 && v <= 1.0) return Status::Ok();
-  return InvalidArgument(fmt::format("ConceptLearnerOptions::{} = {}; must be in [0, 1]", field, v));
+  return InvalidArgument(
+      fmt::format("ConceptLearnerOptions::{} = {}; must be in [0, 1]", field, v));
 }
 
 Eigen::VectorXd Select(const Eigen::VectorXd& x, const std::vector<int>& dims) {
@@ -81,10 +82,17 @@ OnlineKdeOptions ConceptLearnerOptions::GeorgeKdeOptions() {
   o.discrimination_threshold = 0.002;
   o.component_budget = 5;
   o.bandwidth_method = BandwidthMethod::kDiagonal;  // Maggot v3.4 default (applyapproximation)
-  o.em_shortcut = true;  // Maggot v3.4 apply_EM_updates = 1
+  o.em_shortcut = true;                             // Maggot v3.4 apply_EM_updates = 1
   // Normal-reference pilot: on the UCI sets the two-stage pilot is no more accurate for
   // classification (wine 0.967 vs 0.971) and costs a second O(M^2 d) pass (docs/kde.md).
   o.bandwidth_pilot = BandwidthPilot::kNormalReference;
+  // curio's regulariser for few samples in many dimensions (not George's 0.2^2 x Silverman in the
+  // null space only): the kernel in unseen directions is Silverman's bandwidth of the pooled
+  // covariance of the concept set, and a fading prior 1 / (N + 1) of that covariance covers the
+  // directions seen only by chance. On wine (d = 13) with 10 samples per class it lifts accuracy
+  // from 0.77 to 0.85 and cuts "unknown" from 88 % to 12 % (docs/kde.md).
+  o.null_regularizer = 1.0;
+  o.low_sample_prior = 1.0;
   return o;
 }
 
@@ -98,16 +106,17 @@ Status ConceptLearnerOptions::Validate() const {
   if (autonomous_uncertainty > ask_uncertainty)
     return InvalidArgument(fmt::format(
         "ConceptLearnerOptions::autonomous_uncertainty = {}; must be <= ask_uncertainty ({})",
-        autonomous_uncertainty, ask_uncertainty));
+        autonomous_uncertainty,
+        ask_uncertainty));
   CURIO_RETURN_IF_ERROR(Probability(open_question_below, "open_question_below"));
   CURIO_RETURN_IF_ERROR(Probability(polar_allowed, "polar_allowed"));
   CURIO_RETURN_IF_ERROR(Probability(autonomous_allowed, "autonomous_allowed"));
   CURIO_RETURN_IF_ERROR(Probability(answer_certain, "answer_certain"));
   CURIO_RETURN_IF_ERROR(Probability(answer_belief, "answer_belief"));
   if (min_samples_for_selection < 1)
-    return InvalidArgument(fmt::format(
-        "ConceptLearnerOptions::min_samples_for_selection = {}; must be >= 1",
-        min_samples_for_selection));
+    return InvalidArgument(
+        fmt::format("ConceptLearnerOptions::min_samples_for_selection = {}; must be >= 1",
+                    min_samples_for_selection));
   if (!(min_selection_gain >= 0.0))
     return InvalidArgument(fmt::format(
         "ConceptLearnerOptions::min_selection_gain = {}; must be >= 0", min_selection_gain));
@@ -115,9 +124,9 @@ Status ConceptLearnerOptions::Validate() const {
     return InvalidArgument(fmt::format(
         "ConceptLearnerOptions::selection_interval = {}; must be >= 1", selection_interval));
   if (introspection_samples_per_feature < 1)
-    return InvalidArgument(fmt::format(
-        "ConceptLearnerOptions::introspection_samples_per_feature = {}; must be >= 1",
-        introspection_samples_per_feature));
+    return InvalidArgument(
+        fmt::format("ConceptLearnerOptions::introspection_samples_per_feature = {}; must be >= 1",
+                    introspection_samples_per_feature));
   return Status::Ok();
 }
 
@@ -129,18 +138,22 @@ ConceptLearner::ConceptLearner(const ConceptLearnerOptions& options, int dim, st
   ref_m2_ = Eigen::MatrixXd::Zero(dim, dim);
 }
 
-Result<ConceptLearner> ConceptLearner::Create(const ConceptLearnerOptions& options, int dim,
+Result<ConceptLearner> ConceptLearner::Create(const ConceptLearnerOptions& options,
+                                              int dim,
                                               std::string name) {
   CURIO_RETURN_IF_ERROR(options.Validate());
-  if (dim < 1) return InvalidArgument(fmt::format("ConceptLearner dimension = {}; must be >= 1", dim));
+  if (dim < 1)
+    return InvalidArgument(fmt::format("ConceptLearner dimension = {}; must be >= 1", dim));
   return ConceptLearner(options, dim, std::move(name));
 }
 
 Status ConceptLearner::CheckPoint(const Eigen::VectorXd& x) const {
   if (x.size() != dim_)
     return InvalidArgument(fmt::format(
-        "dimension mismatch: concept set \"{}\" has {} features, the observation has {}", name_,
-        dim_, x.size()));
+        "dimension mismatch: concept set \"{}\" has {} features, the observation has {}",
+        name_,
+        dim_,
+        x.size()));
   for (Eigen::Index i = 0; i < x.size(); ++i)
     if (!std::isfinite(x(i)))
       return InvalidArgument(
@@ -150,10 +163,11 @@ Status ConceptLearner::CheckPoint(const Eigen::VectorXd& x) const {
 
 Result<int> ConceptLearner::AddValue(const std::string& value) {
   if (text::Trim(value).empty())
-    return InvalidArgument(fmt::format("concept set \"{}\": a value name must not be empty", name_));
+    return InvalidArgument(
+        fmt::format("concept set \"{}\": a value name must not be empty", name_));
   if (std::find(values_.begin(), values_.end(), value) != values_.end())
-    return InvalidArgument(fmt::format("concept set \"{}\" already has the value \"{}\"", name_,
-                                       text::Printable(value)));
+    return InvalidArgument(fmt::format(
+        "concept set \"{}\" already has the value \"{}\"", name_, text::Printable(value)));
   CURIO_ASSIGN_OR_RETURN(OnlineKde kde, OnlineKde::Create(options_.kde, dim_));
   values_.push_back(value);
   models_.push_back(std::move(kde));
@@ -166,7 +180,9 @@ Result<int> ConceptLearner::Find(const std::string& value) const {
   std::string known;
   for (const std::string& v : values_) known += (known.empty() ? "" : ", ") + v;
   return NotFound(fmt::format("unknown value \"{}\" in concept set \"{}\" (known: {})",
-                              text::Printable(value), name_, known.empty() ? "none" : known));
+                              text::Printable(value),
+                              name_,
+                              known.empty() ? "none" : known));
 }
 
 double ConceptLearner::total_samples() const {
@@ -256,13 +272,14 @@ Status ConceptLearner::Unlearn(const Eigen::VectorXd& x, const std::string& valu
   CURIO_ASSIGN_OR_RETURN(int idx, Find(value));
   OnlineKde& model = models_[static_cast<std::size_t>(idx)];
   if (model.empty())
-    return FailedPrecondition(fmt::format("value \"{}\" of concept set \"{}\" has no examples to unlearn from",
-                                          value, name_));
+    return FailedPrecondition(fmt::format(
+        "value \"{}\" of concept set \"{}\" has no examples to unlearn from", value, name_));
   const std::vector<Eigen::VectorXd> neg = {x};
   return model.Unlearn(neg);
 }
 
-Status ConceptLearner::Correct(const Eigen::VectorXd& x, const std::string& wrong,
+Status ConceptLearner::Correct(const Eigen::VectorXd& x,
+                               const std::string& wrong,
                                const std::string& right) {
   CURIO_RETURN_IF_ERROR(CheckPoint(x));
   Result<int> wrong_found = Find(wrong);
@@ -275,8 +292,9 @@ Status ConceptLearner::Correct(const Eigen::VectorXd& x, const std::string& wron
   const std::vector<Eigen::VectorXd> neg = {x};
   for (std::size_t c = 0; c < models_.size(); ++c) {
     if (models_[c].empty() || (right_idx.ok() && static_cast<int>(c) == *right_idx)) continue;
-    const bool also = right_idx.ok() &&
-                      post.probabilities[c] > 0.05 * post.probabilities[static_cast<std::size_t>(*right_idx)];
+    const bool also =
+        right_idx.ok() &&
+        post.probabilities[c] > 0.05 * post.probabilities[static_cast<std::size_t>(*right_idx)];
     if (static_cast<int>(c) == wrong_idx || also) CURIO_RETURN_IF_ERROR(models_[c].Unlearn(neg));
   }
   return Learn(x, right);
@@ -341,7 +359,7 @@ Result<DecisionResult> ConceptLearner::Decide(const Eigen::VectorXd& x) const {
   }
   r.polar_allowed = top >= options_.polar_allowed;
   r.autonomous_allowed = top >= options_.autonomous_allowed;
-  r.answer = post.best < 0                      ? AnswerKind::kDontKnow
+  r.answer = post.best < 0                    ? AnswerKind::kDontKnow
              : top >= options_.answer_certain ? AnswerKind::kCertain
              : top >= options_.answer_belief  ? AnswerKind::kBelief
                                               : AnswerKind::kDontKnow;
@@ -404,8 +422,9 @@ std::vector<ModelGain> ConceptLearner::Introspect() const {
     }
     out.push_back({static_cast<int>(c), 1.0 - static_cast<double>(correct) / n});
   }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const ModelGain& a, const ModelGain& b) { return a.gain > b.gain; });
+  std::stable_sort(out.begin(), out.end(), [](const ModelGain& a, const ModelGain& b) {
+    return a.gain > b.gain;
+  });
   return out;
 }
 
@@ -423,7 +442,8 @@ std::vector<int> ConceptLearner::SelectFeatures() {
       for (std::size_t b = a + 1; b < trained.size(); ++b) {
         const OnlineKde& ma = models_[static_cast<std::size_t>(trained[a])];
         const OnlineKde& mb = models_[static_cast<std::size_t>(trained[b])];
-        const double w = ma.effective_sample_count() * mb.effective_sample_count() / (n_all * n_all);
+        const double w =
+            ma.effective_sample_count() * mb.effective_sample_count() / (n_all * n_all);
         num += w * UnscentedHellinger(ma.KdeMarginal(dims), mb.KdeMarginal(dims));
         den += w;
       }
@@ -507,7 +527,8 @@ Result<ConceptLearner> ConceptLearner::FromJson(const json::Json& j, const Locat
   CURIO_ASSIGN_OR_RETURN(std::int64_t version, json::GetInteger(j, "version", where));
   if (version != kLearnerVersion)
     return Unsupported(fmt::format("concept learner format version {}; this build reads version {}",
-                                   version, kLearnerVersion),
+                                   version,
+                                   kLearnerVersion),
                        at("version"));
   CURIO_ASSIGN_OR_RETURN(std::string name, json::GetString(j, "name", where));
   CURIO_ASSIGN_OR_RETURN(std::int64_t dim64, json::GetInteger(j, "dim", where));
@@ -519,8 +540,9 @@ Result<ConceptLearner> ConceptLearner::FromJson(const json::Json& j, const Locat
   if (!jo->is_object()) return InvalidData("expected an object", ow);
   ConceptLearnerOptions o;
   CURIO_ASSIGN_OR_RETURN(const json::Json* jk, json::Member(*jo, "kde", ow));
-  CURIO_ASSIGN_OR_RETURN(o.kde, internal::OptionsFromJson(*jk, {ow.file, ow.line, ow.column,
-                                                                json::Field(ow.field, "kde")}));
+  CURIO_ASSIGN_OR_RETURN(
+      o.kde,
+      internal::OptionsFromJson(*jk, {ow.file, ow.line, ow.column, json::Field(ow.field, "kde")}));
   CURIO_ASSIGN_OR_RETURN(o.discriminative, json::GetBool(*jo, "discriminative", ow));
   CURIO_ASSIGN_OR_RETURN(o.unknown_scale, json::GetNumber(*jo, "unknown_scale", ow));
   CURIO_ASSIGN_OR_RETURN(o.unknown_pseudo_count, json::GetNumber(*jo, "unknown_pseudo_count", ow));
@@ -541,12 +563,13 @@ Result<ConceptLearner> ConceptLearner::FromJson(const json::Json& j, const Locat
   o.selection_interval = static_cast<int>(std::clamp<std::int64_t>(interval, -1, 1 << 30));
   CURIO_ASSIGN_OR_RETURN(const json::Json* js, json::Member(*jo, "seed", ow));
   if (!js->is_number_unsigned() && !(js->is_number_integer() && js->get<std::int64_t>() >= 0))
-    return InvalidData("expected a non-negative integer", {ow.file, ow.line, ow.column,
-                                                            json::Field(ow.field, "seed")});
+    return InvalidData("expected a non-negative integer",
+                       {ow.file, ow.line, ow.column, json::Field(ow.field, "seed")});
   o.seed = js->get<std::uint64_t>();
   CURIO_ASSIGN_OR_RETURN(std::int64_t ips,
                          json::GetInteger(*jo, "introspection_samples_per_feature", ow));
-  o.introspection_samples_per_feature = static_cast<int>(std::clamp<std::int64_t>(ips, -1, 1 << 20));
+  o.introspection_samples_per_feature =
+      static_cast<int>(std::clamp<std::int64_t>(ips, -1, 1 << 20));
   if (Status s = o.Validate(); !s.ok()) return InvalidData(s.message(), ow);
   ConceptLearner learner(o, dim, name);
   CURIO_ASSIGN_OR_RETURN(const json::Json* jv, json::Member(j, "values", where));
@@ -559,8 +582,9 @@ Result<ConceptLearner> ConceptLearner::FromJson(const json::Json& j, const Locat
     Result<OnlineKde> m = OnlineKde::FromJson((*jm)[i], at(fmt::format("models[{}]", i)));
     if (!m.ok()) return m.error();
     if (m->dim() != dim)
-      return InvalidData(fmt::format("model dimension {} differs from the learner's {}", m->dim(), dim),
-                         at(fmt::format("models[{}]", i)));
+      return InvalidData(
+          fmt::format("model dimension {} differs from the learner's {}", m->dim(), dim),
+          at(fmt::format("models[{}]", i)));
     learner.values_.push_back((*jv)[i].get<std::string>());
     learner.models_.push_back(std::move(m).value());
   }
@@ -584,8 +608,10 @@ Result<ConceptLearner> ConceptLearner::FromJson(const json::Json& j, const Locat
   return learner;
 }
 
-Status SaveConceptLearner(const std::string& path, const ConceptLearner& learner,
-                          const InputScaling& scaling, const AtomicWriteOptions& write) {
+Status SaveConceptLearner(const std::string& path,
+                          const ConceptLearner& learner,
+                          const InputScaling& scaling,
+                          const AtomicWriteOptions& write) {
   json::Json j = learner.ToJson();
   if (!scaling.empty())
     j["input_scaling"] = {{"mean", internal::ToJsonArray(scaling.mean)},
@@ -604,21 +630,26 @@ Result<ConceptLearner> LoadConceptLearner(const std::string& path, InputScaling*
   if (parts.size() != 3 || parts[0] != kMagic || !text::StartsWith(parts[2], "fnv1a64:"))
     return InvalidData(fmt::format("not a curio kde model file: first line \"{}\"; expected \"{} "
                                    "<version> fnv1a64:<hash>\"",
-                                   text::Printable(first), kMagic),
+                                   text::Printable(first),
+                                   kMagic),
                        Location{path, 1, 0, ""});
   const std::optional<long long> version = text::ParseInt(parts[1]);
   if (!version || *version != kLearnerVersion)
     return Unsupported(fmt::format("model file version \"{}\"; this build reads version {}",
-                                   text::Printable(parts[1]), kLearnerVersion),
+                                   text::Printable(parts[1]),
+                                   kLearnerVersion),
                        Location{path, 1, 0, ""});
   if (nl == std::string::npos)
-    return InvalidData("truncated model file: nothing after the header line", Location{path, 1, 0, ""});
+    return InvalidData("truncated model file: nothing after the header line",
+                       Location{path, 1, 0, ""});
   const std::string_view payload = std::string_view(content).substr(nl + 1);
   const std::string actual = Fnv1a64Hex(payload);
   if (parts[2].substr(8) != actual)
     return InvalidData(fmt::format("corrupt or truncated model file: content hash fnv1a64:{} does "
                                    "not match the header's {} ({} bytes of content)",
-                                   actual, parts[2], payload.size()),
+                                   actual,
+                                   parts[2],
+                                   payload.size()),
                        Location{path, 1, 0, ""});
   CURIO_ASSIGN_OR_RETURN(json::Json j, json::Parse(payload, path, 2));
   const Location where{path, 0, 0, ""};

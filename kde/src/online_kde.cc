@@ -69,6 +69,10 @@ Status OnlineKdeOptions::Validate() const {
                               "low_sample_floor",
                               low_sample_floor,
                               ">= 0"));
+  CURIO_RETURN_IF_ERROR(Check(low_sample_prior >= 0.0 && std::isfinite(low_sample_prior),
+                              "low_sample_prior",
+                              low_sample_prior,
+                              ">= 0"));
   CURIO_RETURN_IF_ERROR(Check(default_variance > 0.0 && std::isfinite(default_variance),
                               "default_variance",
                               default_variance,
@@ -424,6 +428,11 @@ void OnlineKde::RefreshBandwidth() {
   const Eigen::MatrixXd h_ref = SilvermanFactor(dim_, n_eff_) * ref;
   const double nr = options_.null_regularizer, rr = options_.ridge_regularizer;
   bandwidth_ = h + nr * nr * (p0 * h_ref * p0) + rr * rr * h_ref;
+  // Low-sample prior: nu / (N + nu) of the reference covariance itself, in every direction. With
+  // a handful of samples the plug-in sees only a few directions and their spread by chance; the
+  // kernel then falls back to the spread of the whole concept set, and the term fades as N grows.
+  if (options_.low_sample_prior > 0.0)
+    bandwidth_ += (options_.low_sample_prior / (n_eff_ + options_.low_sample_prior)) * ref;
   bandwidth_ = 0.5 * (bandwidth_ + bandwidth_.transpose());
   // Guarantee positive definiteness whatever the regulariser settings.
   Eigen::LLT<Eigen::MatrixXd> llt(bandwidth_);
@@ -528,6 +537,7 @@ json::Json OptionsToJson(const OnlineKdeOptions& o) {
       {"ridge_regularizer", o.ridge_regularizer},
       {"singular_eigen_ratio", o.singular_eigen_ratio},
       {"low_sample_floor", o.low_sample_floor},
+      {"low_sample_prior", o.low_sample_prior},
       {"default_variance", o.default_variance}};
 }
 
@@ -573,6 +583,10 @@ Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& o
   CURIO_ASSIGN_OR_RETURN(o.singular_eigen_ratio, json::GetNumber(jo, "singular_eigen_ratio", ow));
   CURIO_ASSIGN_OR_RETURN(o.default_variance, json::GetNumber(jo, "default_variance", ow));
   CURIO_ASSIGN_OR_RETURN(o.low_sample_floor, json::GetNumber(jo, "low_sample_floor", ow));
+  o.low_sample_prior = 0.0;  // absent in files written before it was an option
+  if (jo.contains("low_sample_prior")) {
+    CURIO_ASSIGN_OR_RETURN(o.low_sample_prior, json::GetNumber(jo, "low_sample_prior", ow));
+  }
   if (Status st = o.Validate(); !st.ok()) return InvalidData(st.message(), ow);
   return o;
 }

@@ -49,7 +49,8 @@ struct ConceptLearnerOptions {
 
   /// odKDE settings used by George: D_th 0.01, discriminative 0.002, 5 components, the
   /// diagonal bandwidth approximation and the EM shortcut that George's Maggot v3.4 used by
-  /// default, and the normal-reference pilot.
+  /// default, and the normal-reference pilot; plus curio's low-sample regulariser
+  /// (null_regularizer 1, low_sample_prior 1).
   static OnlineKdeOptions GeorgeKdeOptions();
 };
 
@@ -57,9 +58,9 @@ struct ConceptLearnerOptions {
 struct ConceptPosterior {
   std::vector<double> probabilities;  // in the order of ConceptLearner::values()
   double unknown = 1.0;
-  int best = -1;                      // index of the top value, -1 when "unknown" wins
-  double best_probability = 1.0;      // of the winner (value or unknown)
-  double uncertainty = 0.0;           // normalised Gini 2(1 - sum P^2) / (2(1 - 1/K)), K = n+1.
+  int best = -1;                  // index of the top value, -1 when "unknown" wins
+  double best_probability = 1.0;  // of the winner (value or unknown)
+  double uncertainty = 0.0;       // normalised Gini 2(1 - sum P^2) / (2(1 - 1/K)), K = n+1.
 };
 
 enum class Decision {
@@ -96,7 +97,8 @@ const char* AnswerKindName(AnswerKind a);
 class ConceptLearner {
  public:
   /// An empty learner for features of dimension `dim`; InvalidArgument for bad options.
-  static Result<ConceptLearner> Create(const ConceptLearnerOptions& options, int dim,
+  static Result<ConceptLearner> Create(const ConceptLearnerOptions& options,
+                                       int dim,
                                        std::string name = "concept");
 
   /// Adds a value; returns its index. InvalidArgument when the name is empty or already present.
@@ -136,7 +138,8 @@ class ConceptLearner {
   Eigen::MatrixXd ReferenceCovariance() const;
   void UpdateReference(const Eigen::VectorXd& x, double weight);
   NegativeModel NegativeFor(int value) const;
-  ConceptPosterior PosteriorOf(const Eigen::VectorXd& x, const std::vector<OnlineKde>& models) const;
+  ConceptPosterior PosteriorOf(const Eigen::VectorXd& x,
+                               const std::vector<OnlineKde>& models) const;
   Gaussian UnknownModel() const;
 
   ConceptLearnerOptions options_;
@@ -161,7 +164,8 @@ struct InputScaling {
 
 /// Model files: a first line `curio-kde-model <version> fnv1a64:<hash of the rest>` then JSON.
 /// Written atomically (temp + fsync + rename): a failed save leaves the previous file untouched.
-Status SaveConceptLearner(const std::string& path, const ConceptLearner& learner,
+Status SaveConceptLearner(const std::string& path,
+                          const ConceptLearner& learner,
                           const InputScaling& scaling = {},
                           const AtomicWriteOptions& write = {});
 /// Refuses a corrupt, truncated or foreign file with InvalidData naming the path and the cause.

@@ -2,9 +2,9 @@
 #pragma once
 // Online kernel density estimation (oKDE): Kristan, Leonardis & Skočaj 2011, "Multivariate online
 // kernel density estimation with Gaussian kernels", Pattern Recognition 44(10). The estimator keeps
-// a compressed *sample model* (a Gaussian mixture whose covariances do not include the kernel) apart
-// from the bandwidth H, so that p_kde(x) = sum_i a_i N(x; mu_i, Sigma_i + H) (their eq. 3). New
-// observations enter as zero-covariance components; every component carries a two-component
+// a compressed *sample model* (a Gaussian mixture whose covariances do not include the kernel)
+// apart from the bandwidth H, so that p_kde(x) = sum_i a_i N(x; mu_i, Sigma_i + H) (their eq. 3).
+// New observations enter as zero-covariance components; every component carries a two-component
 // "detailed model" used to undo over-compression (revitalisation, §4.3). The bandwidth is the
 // plug-in AMISE optimum computed from the sample model alone (§3, eq. 11-14), and compression is a
 // top-down best-first clustering with the unscented Hellinger distance as local error (§4.2).
@@ -54,17 +54,20 @@ struct OnlineKdeOptions {
   // apply_EM_updates). Not part of the published oKDE: it is fast but has no error control (a
   // growing component absorbs ever more, measured 1.3-3x worse Hellinger on 1-D mixtures).
   bool em_shortcut = false;
-  double em_mahalanobis_sq = 2.34;    // squared Mahalanobis radius of that shortcut; > 0.
-  bool revitalize = true;             // split components whose detailed model disagrees (§4.3).
+  double em_mahalanobis_sq = 2.34;  // squared Mahalanobis radius of that shortcut; > 0.
+  bool revitalize = true;           // split components whose detailed model disagrees (§4.3).
   // Regulariser (see docs/kde.md): H += null_regularizer^2 * P0 H_ref P0 + ridge^2 * H_ref where
   // H_ref is the Silverman bandwidth of the reference covariance and P0 projects onto the
   // directions in which this model's sample covariance is singular.
-  double null_regularizer = 0.2;      // >= 0.
-  double ridge_regularizer = 0.01;    // >= 0.
-  double singular_eigen_ratio = 1e-7; // eigenvalues below ratio * largest are "singular"; > 0.
-  double default_variance = 1.0;      // reference variance per feature before any is known; > 0.
+  double null_regularizer = 0.2;       // >= 0.
+  double ridge_regularizer = 0.01;     // >= 0.
+  double singular_eigen_ratio = 1e-7;  // eigenvalues below ratio * largest are "singular"; > 0.
+  double default_variance = 1.0;       // reference variance per feature before any is known; > 0.
   // Low-sample floor: h^2 >= min(1, low_sample_floor (k+2)/N_eff) h^2_Silverman in whitened space.
-  double low_sample_floor = 2.0;      // >= 0; 0 = the plain plug-in bandwidth.
+  double low_sample_floor = 2.0;  // >= 0; 0 = the plain plug-in bandwidth.
+  // Low-sample prior nu: H += nu / (N_eff + nu) * C_ref (the reference covariance itself, all
+  // directions). >= 0; 0 = off. The concept learner uses 1 (docs/kde.md, few-shot curve).
+  double low_sample_prior = 0.0;
   Status Validate() const;
   friend bool operator==(const OnlineKdeOptions&, const OnlineKdeOptions&) = default;
 };
@@ -95,8 +98,8 @@ struct UnlearnOptions {
 
 /// What the last compression did, for Summaries and benchmarks.
 struct CompressionStats {
-  int compressions = 0;        // how often compression ran
-  int revitalised = 0;         // components split by revitalisation
+  int compressions = 0;  // how often compression ran
+  int revitalised = 0;   // components split by revitalisation
   int last_before = 0;
   int last_after = 0;
 };
@@ -110,7 +113,9 @@ class OnlineKde {
   /// (or the EM shortcut), new bandwidth, then revitalisation and compression if the component
   /// budget is exceeded. `negative` (optional) switches compression to odKDE.
   /// InvalidArgument on dimension mismatch, non-finite x or weight <= 0; the model is unchanged.
-  Status Update(const Eigen::VectorXd& x, double weight = 1.0, const NegativeModelFn& negative = {});
+  Status Update(const Eigen::VectorXd& x,
+                double weight = 1.0,
+                const NegativeModelFn& negative = {});
   /// Update without compression (information-gain look-ahead).
   Status UpdateWithoutCompression(const Eigen::VectorXd& x, double weight = 1.0);
   /// Runs revitalisation and compression now, regardless of the budget.
@@ -173,10 +178,13 @@ class OnlineKde {
 
 namespace internal {
 /// Plug-in AMISE bandwidth of a sample model (exposed for tests and the benchmark).
-Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps, double n_eff,
-                                BandwidthMethod method, BandwidthPilot pilot,
+Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps,
+                                double n_eff,
+                                BandwidthMethod method,
+                                BandwidthPilot pilot,
                                 double singular_eigen_ratio,
-                                double low_sample_floor, Eigen::MatrixXd* null_projector);
+                                double low_sample_floor,
+                                Eigen::MatrixXd* null_projector);
 }  // namespace internal
 
 }  // namespace curio::kde
