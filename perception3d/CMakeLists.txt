@@ -7,6 +7,7 @@ add_library(curio_perception3d
   src/image_io.cc
   src/intrinsics_io.cc
   src/grid.cc
+  src/hull.cc
   src/colour.cc
   src/plane.cc
   src/soi.cc

@@ -3,6 +3,7 @@
 // (scores against mOSD labels).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <ostream>
@@ -13,8 +14,10 @@
 #include "curio/core/timer.h"
 #include "curio/perception3d/debug_image.h"
 #include "curio/perception3d/evaluation.h"
+#include "curio/perception3d/features.h"
 #include "curio/perception3d/io.h"
 #include "curio/perception3d/pipeline.h"
+#include "curio/perception3d/tracking.h"
 
 namespace curio::cli {
 namespace {
@@ -41,6 +44,8 @@ void BindAttention(CommandRegistry& registry, CLI::App* sub, p3::AttentionOption
   registry.Bind(sub, "--patch-min-points", o.split.patch_min_points, "Smaller patches join a neighbour");
   registry.BindFlag(sub, "--split,!--no-split", o.split_sois, "Split SOIs holding touching objects (colour + convexity)", "split_sois");
   registry.BindFlag(sub, "--refine,!--no-refine", o.refine_masks, "GrabCut mask refinement", "refine_masks");
+  registry.Bind(sub, "--grabcut-max-side", o.refine.max_side_px,
+                "GrabCut on the crop shrunk to this longer side (px; 0 = full resolution)");
 }
 
 json::OrderedJson SoiJson(const p3::Soi& s) {
@@ -55,6 +60,54 @@ json::OrderedJson SoiJson(const p3::Soi& s) {
   return j;
 }
 
+const char* StateName(p3::TrackState s) {
+  switch (s) {
+    case p3::TrackState::kNew: return "new";
+    case p3::TrackState::kStable: return "stable";
+    case p3::TrackState::kLost: return "lost";
+  }
+  return "new";
+}
+
+json::OrderedJson FeaturesJson(const p3::SoiFeatures& f) {
+  json::OrderedJson j;
+  j["hue_deg"] = f.hue_deg;
+  j["hue_valid"] = f.hue_valid;
+  j["saturation"] = f.saturation;
+  j["lightness"] = f.lightness;
+  j["chromatic_fraction"] = f.chromatic_fraction;
+  json::OrderedJson vec = json::OrderedJson::object();
+  const Eigen::VectorXd v = p3::FeatureVector(f);
+  const auto& names = p3::FeatureNames();
+  for (std::size_t k = 0; k < names.size(); ++k) vec[names[k]] = v[static_cast<Eigen::Index>(k)];
+  j["vector"] = vec;
+  return j;
+}
+
+// The frames named by the positional inputs: a PCD file is one frame, a folder is the sequence
+// of its .pcd files in name order. NotFound for a missing path, InvalidData for a folder without
+// PCD files.
+Result<std::vector<std::string>> ExpandInputs(const std::vector<std::string>& inputs) {
+  std::vector<std::string> files;
+  for (const auto& in : inputs) {
+    std::error_code ec;
+    if (!std::filesystem::exists(in, ec)) return NotFound("no such file or folder", {in, 0, 0, ""});
+    if (!std::filesystem::is_directory(in, ec)) {
+      files.push_back(in);
+      continue;
+    }
+    std::vector<std::string> seq;
+    for (const auto& e : std::filesystem::directory_iterator(in, ec))
+      if (e.is_regular_file() && e.path().extension() == ".pcd") seq.push_back(e.path().string());
+    if (ec) return NotFound(fmt::format("cannot list folder: {}", ec.message()), {in, 0, 0, ""});
+    if (seq.empty())
+      return InvalidData("folder holds no .pcd files (a PCD sequence is expected)", {in, 0, 0, ""});
+    std::sort(seq.begin(), seq.end());
+    files.insert(files.end(), seq.begin(), seq.end());
+  }
+  return files;
+}
+
 json::OrderedJson PlaneJson(const p3::Plane& p) {
   json::OrderedJson j;
   j["normal"] = {p.normal.x(), p.normal.y(), p.normal.z()};
@@ -62,6 +115,7 @@ json::OrderedJson PlaneJson(const p3::Plane& p) {
   j["inliers"] = p.inliers;
   j["rms_residual_m"] = p.rms_residual_m;
   j["area_m2"] = p.area_m2;
+  j["coverage"] = p.coverage;
   return j;
 }
 
@@ -70,49 +124,87 @@ json::OrderedJson PlaneJson(const p3::Plane& p) {
 void Register_perception3d(CLI::App& app, CommandRegistry& registry) {
   // ---- attend ----
   auto attend = std::make_shared<p3::AttentionOptions>();
+  auto track = std::make_shared<p3::TrackOptions>();
   auto inputs = std::make_shared<std::vector<std::string>>();
   auto src = std::make_shared<p3::RgbdSource>();
   auto debug_image = std::make_shared<std::string>();
+  auto features = std::make_shared<bool>(true);
   CLI::App* a = registry.Add(
       app, "attend", "Find the supporting plane and the SOIs (spaces of interest) in RGB-D frames",
-      [attend, inputs, src, debug_image](Context& ctx) -> Status {
+      [attend, track, inputs, src, debug_image, features](Context& ctx) -> Status {
+        CURIO_RETURN_IF_ERROR(track->Validate());
         std::vector<p3::RgbdSource> frames;
-        for (const auto& path : *inputs) frames.push_back(p3::RgbdSource{path, "", "", "", 0});
+        CURIO_ASSIGN_OR_RETURN(std::vector<std::string> files, ExpandInputs(*inputs));
+        for (const auto& path : files) frames.push_back(p3::RgbdSource{path, "", "", "", 0});
         if (!src->depth.empty()) frames.push_back(*src);
-        if (frames.empty()) return InvalidArgument("attend: give PCD files or --depth");
+        if (frames.empty()) return InvalidArgument("attend: give PCD files, a folder of PCD files or --depth");
         attend->plane.seed = ctx.seed();
+        p3::SoiTracker tracker(*track);
         json::OrderedJson out = json::OrderedJson::array();
         std::ostream& os = ctx.out();
+        int without_support = 0;
         for (std::size_t f = 0; f < frames.size(); ++f) {
+          if (ctx.interrupted()) return Cancelled(fmt::format("interrupted after {} frames", f));
           const auto& fr = frames[f];
           const std::string name = fr.pcd.empty() ? fr.depth : fr.pcd;
           for (const std::string& p : {fr.pcd, fr.depth, fr.color, fr.intrinsics})
             if (!p.empty()) CURIO_RETURN_IF_ERROR(ctx.AddInput(p));
           CURIO_ASSIGN_OR_RETURN(p3::OrganizedCloud cloud, p3::LoadRgbd(fr));
           auto r = p3::Attend(*attend, cloud);
-          if (!r.ok()) return r.error().WithLocation({name, 0, 0, ""});
           json::OrderedJson jf;
+          jf["frame"] = f;
           jf["input"] = name;
-          jf["support"] = PlaneJson(*r->planes.support());
+          if (!r.ok() && r.error().code() == StatusCode::kFailedPrecondition && frames.size() > 1) {
+            // A frame of a sequence without a table is reported and skipped; its tracks miss.
+            ++without_support;
+            ctx.Warn(r.error().WithLocation({name, 0, 0, ""}));
+            CURIO_RETURN_IF_ERROR(tracker.Update(cloud, {}).status());
+            jf["support"] = nullptr;
+            jf["error"] = r.error().message();
+            out.push_back(jf);
+            os << fmt::format("{}: {}\n", name, r.error().message());
+            continue;
+          }
+          if (!r.ok()) return r.error().WithLocation({name, 0, 0, ""});
+          // Persistent ids: the SOIs take their track ids.
+          CURIO_ASSIGN_OR_RETURN(std::vector<int> ids, tracker.Update(cloud, r->sois));
+          for (std::size_t k = 0; k < r->sois.size(); ++k) r->sois[k].id = ids[k];
+          const p3::Plane& sp = *r->planes.support();
+          jf["support"] = PlaneJson(sp);
           json::OrderedJson planes = json::OrderedJson::array();
           for (const auto& p : r->planes.planes) planes.push_back(PlaneJson(p));
           jf["planes"] = planes;
-          json::OrderedJson sois = json::OrderedJson::array();
-          for (const auto& s : r->sois) sois.push_back(SoiJson(s));
-          jf["sois"] = sois;
-          jf["seconds"] = {{"plane", r->summary.plane_seconds}, {"soi", r->summary.soi_seconds},
-                           {"split", r->summary.split_seconds}, {"refine", r->summary.refine_seconds}};
-          out.push_back(jf);
-          const p3::Plane& sp = *r->planes.support();
           os << fmt::format("{}: supporting plane n=({:.3f}, {:.3f}, {:.3f}) d={:.3f} m, {} inliers, "
                             "{:.2f} m^2; {} SOIs\n",
                             name, sp.normal.x(), sp.normal.y(), sp.normal.z(), sp.d, sp.inliers,
                             sp.area_m2, r->sois.size());
-          for (const auto& s : r->sois)
-            os << fmt::format("  SOI {}: {} px, centroid ({:.3f}, {:.3f}, {:.3f}) m, box {:.3f} x "
-                              "{:.3f} x {:.3f} m\n",
-                              s.id, s.pixels.size(), s.centroid.x(), s.centroid.y(), s.centroid.z(),
-                              s.box.size.x(), s.box.size.y(), s.box.size.z());
+          json::OrderedJson sois = json::OrderedJson::array();
+          for (const auto& s : r->sois) {
+            json::OrderedJson js = SoiJson(s);
+            const auto t = std::find_if(tracker.tracks().begin(), tracker.tracks().end(),
+                                        [&](const p3::Track& tr) { return tr.id == s.id; });
+            const p3::TrackState state = t != tracker.tracks().end() ? t->state : p3::TrackState::kNew;
+            js["track_state"] = StateName(state);
+            js["frames_seen"] = t != tracker.tracks().end() ? t->frames_seen : 1;
+            std::string colour;
+            if (*features) {
+              auto feat = p3::ComputeFeatures(cloud, s, sp);
+              if (!feat.ok()) return feat.error().WithLocation({name, 0, 0, "soi"});
+              js["features"] = FeaturesJson(*feat);
+              colour = feat->hue_valid ? fmt::format(", hue {:.0f} deg", feat->hue_deg)
+                                       : fmt::format(", achromatic (L {:.2f})", feat->lightness);
+              colour += fmt::format(", elongation {:.2f}, height {:.3f} m", feat->elongation, feat->height_m);
+            }
+            sois.push_back(js);
+            os << fmt::format("  SOI {} ({}): {} px, centroid ({:.3f}, {:.3f}, {:.3f}) m, box {:.3f} x "
+                              "{:.3f} x {:.3f} m{}\n",
+                              s.id, StateName(state), s.pixels.size(), s.centroid.x(), s.centroid.y(),
+                              s.centroid.z(), s.box.size.x(), s.box.size.y(), s.box.size.z(), colour);
+          }
+          jf["sois"] = sois;
+          jf["seconds"] = {{"plane", r->summary.plane_seconds}, {"soi", r->summary.soi_seconds},
+                           {"split", r->summary.split_seconds}, {"refine", r->summary.refine_seconds}};
+          out.push_back(jf);
           if (!debug_image->empty()) {
             std::string path = *debug_image;
             if (frames.size() > 1) {
@@ -124,15 +216,34 @@ void Register_perception3d(CLI::App& app, CommandRegistry& registry) {
           }
         }
         ctx.results()["frames"] = out;
+        json::OrderedJson tracks = json::OrderedJson::array();
+        for (const auto& t : tracker.tracks())
+          tracks.push_back({{"id", t.id}, {"state", StateName(t.state)}, {"frames_seen", t.frames_seen},
+                            {"misses", t.misses}});
+        ctx.results()["tracks"] = tracks;
+        ctx.results()["stable_ids"] = tracker.StableIds();
+        ctx.results()["frames_without_support"] = without_support;
+        if (frames.size() > 1) {
+          os << fmt::format("{} frames, {} without a supporting plane; stable tracks:", frames.size(),
+                            without_support);
+          for (int id : tracker.StableIds()) os << " " << id;
+          os << "\n";
+        }
         return Status::Ok();
       });
-  a->add_option("inputs", *inputs, "Organized PCD files (a sequence is tracked)");
+  a->add_option("inputs", *inputs,
+                "Organized PCD files or folders of them (a sequence, in name order, is tracked)");
   a->add_option("--depth", src->depth, "16-bit depth image (PNG/TIFF)");
   a->add_option("--color", src->color, "8-bit colour image of the same size");
   a->add_option("--intrinsics", src->intrinsics, "Intrinsics (Open3D/curio JSON or PCL XML)");
   a->add_option("--depth-scale", src->depth_metres_per_unit,
                 "Metres per depth unit (TUM 0.0002, mm 0.001); default from intrinsics or 0.001");
-  a->add_option("--debug-image", *debug_image, "Write plane, SOI masks and ids over the image (PNG)");
+  a->add_option("--debug-image", *debug_image,
+                "Write plane, SOI masks and ids over the image (PNG; NAME-<frame>.png for a sequence)");
+  registry.BindFlag(a, "--features,!--no-features", *features, "Per-SOI colour and shape features", "features");
+  registry.Bind(a, "--track-stable-after", track->stable_after, "A track is stable after this many matches");
+  registry.Bind(a, "--track-lost-after", track->lost_after, "A track is lost after this many misses");
+  registry.Bind(a, "--track-max-distance", track->max_distance_m, "Track gate: centroid distance (m)");
   BindAttention(registry, a, *attend);
 
   // ---- eval-segmentation ----

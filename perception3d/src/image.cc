@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace curio::perception3d {
@@ -63,7 +64,8 @@ Status RequireOrganized(const OrganizedCloud& cloud, const std::string& source) 
         "{}: cloud is not organized (width x height = {} x {}); an organized (image-grid) cloud "
         "from a depth sensor is required",
         source, cloud.width, cloud.height));
-  if (cloud.CountValid() == 0)
+  if (std::none_of(cloud.points.begin(), cloud.points.end(),
+                   [](const Eigen::Vector3f& p) { return p.allFinite(); }))
     return InvalidData(fmt::format("{}: cloud has no valid points (all {} are NaN)", source,
                                    cloud.size()));
   return Status::Ok();

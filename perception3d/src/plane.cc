@@ -14,6 +14,8 @@
 #include "curio/core/rng.h"
 #include "curio/core/timer.h"
 #include "grid.h"
+#include "hull.h"
+#include "plane_internal.h"
 
 namespace curio::perception3d {
 namespace {
@@ -46,56 +48,41 @@ Plane FromAngles(double theta, double phi, double d) {
   return p;
 }
 
-// Andrew's monotone chain convex hull, counter-clockwise, without collinear points.
-std::vector<Eigen::Vector2f> ConvexHull(std::vector<Eigen::Vector2f> pts) {
-  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  if (pts.size() < 3) return pts;
-  auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2f> h(2 * pts.size());
-  std::size_t k = 0;
-  for (const auto& p : pts) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0) --k;
-    h[k++] = p;
-  }
-  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
-    h[k++] = pts[i];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-double PolygonArea(const std::vector<Eigen::Vector2f>& h) {
-  double a = 0;
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    const auto& p = h[i];
-    const auto& q = h[(i + 1) % h.size()];
-    a += static_cast<double>(p.x()) * q.y() - static_cast<double>(q.x()) * p.y();
-  }
-  return std::abs(a) / 2;
-}
-
+// The pixel subsample, structure of arrays (no per-point allocation in the hypothesis loops).
 struct Sample {
-  std::vector<Eigen::Vector3f> p;  // subsample points.
-  std::vector<float> band;         // t(z) per point.
-  std::vector<int> gx, gy;         // subsample grid coordinates.
+  std::vector<float> x, y, z;
+  std::vector<float> band;   // t(z) per point.
+  std::vector<int> cell;     // subsample grid cell gy * grid_w + gx.
   int grid_w = 0, grid_h = 0;
+  std::size_t size() const { return x.size(); }
+  Eigen::Vector3f P(std::size_t k) const { return {x[k], y[k], z[k]}; }
 };
 
-// Soft inlier score of a plane over the active sample points (truncated quadratic, MSAC-like,
-// Torr & Zisserman 2000 eq. 7): sum of max(0, 1 - (h/t)^2).
-double Score(const Plane& pl, const Sample& s, const std::vector<int>& active) {
-  double score = 0;
-  for (int i : active) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    const float r = pl.Height(s.p[k]) / s.band[k];
-    if (r > -1.0f && r < 1.0f) score += 1.0 - static_cast<double>(r * r);
+// The points a hypothesis is scored on, contiguous so that the score loop vectorises.
+struct ScoreSet {
+  std::vector<float> x, y, z, inv_band;
+};
+
+// Soft inlier score of a plane over the score set (truncated quadratic, MSAC-like, Torr &
+// Zisserman 2000 eq. 7): sum of max(0, 1 - (h/t)^2). Eight independent lanes keep the float
+// reduction vectorisable and the result deterministic.
+double Score(const Plane& pl, const ScoreSet& s) {
+  constexpr std::size_t kLanes = 8;
+  const float nx = pl.normal.x(), ny = pl.normal.y(), nz = pl.normal.z(), d = pl.d;
+  float acc[kLanes] = {};
+  const std::size_t n = s.x.size(), whole = n - n % kLanes;
+  for (std::size_t i = 0; i < whole; i += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      const std::size_t k = i + l;
+      const float r = (nx * s.x[k] + ny * s.y[k] + nz * s.z[k] + d) * s.inv_band[k];
+      acc[l] += std::max(0.0f, 1.0f - r * r);
+    }
+  for (std::size_t k = whole; k < n; ++k) {
+    const float r = (nx * s.x[k] + ny * s.y[k] + nz * s.z[k] + d) * s.inv_band[k];
+    acc[0] += std::max(0.0f, 1.0f - r * r);
   }
+  double score = 0;
+  for (float v : acc) score += static_cast<double>(v);
   return score;
 }
 
@@ -116,7 +103,7 @@ Status PlaneFitOptions::Validate() const {
   if (!(inlier_t0_m > 0)) return bad("inlier_t0_m", inlier_t0_m, "> 0");
   if (!(inlier_k_per_m >= 0)) return bad("inlier_k_per_m", inlier_k_per_m, ">= 0");
   if (refine_rounds < 0) return bad("refine_rounds", refine_rounds, ">= 0");
-  if (max_planes < 1) return bad("max_planes", max_planes, ">= 1");
+  if (max_planes < 1 || max_planes > 64) return bad("max_planes", max_planes, "in [1, 64]");
   if (!(min_plane_fraction > 0 && min_plane_fraction <= 1))
     return bad("min_plane_fraction", min_plane_fraction, "in (0, 1]");
   if (!(max_range_m > 0)) return bad("max_range_m", max_range_m, "> 0");
@@ -148,7 +135,7 @@ PlaneFrame MakePlaneFrame(const Plane& plane) {
 }
 
 bool InsideHull(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& q, float margin_m) {
-  if (hull.size() < 3) return false;
+  if (hull.size() < 3 || !q.allFinite()) return false;
   for (std::size_t i = 0; i < hull.size(); ++i) {
     const Eigen::Vector2f a = hull[i];
     const Eigen::Vector2f e = hull[(i + 1) % hull.size()] - a;
@@ -201,53 +188,10 @@ std::vector<std::uint8_t> PlaneInlierMask(const PlaneFitOptions& o, const Plane&
 
 namespace {
 
-// Least-squares refit on the full-resolution inliers (in the largest sample component's hull
-// region is not required: the band test alone), accumulating the scatter in one pass.
-Plane Refine(const PlaneFitOptions& o, Plane plane, const OrganizedCloud& cloud,
-             const std::vector<std::uint8_t>& taken) {
-  const float max_z = static_cast<float>(o.max_range_m);
-  for (int round = 0; round <= o.refine_rounds; ++round) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-    std::size_t n = 0;
-    double sq = 0;
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (taken[i]) continue;
-      const Eigen::Vector3f& p = cloud.points[i];
-      if (!(p.z() > 0 && p.z() < max_z)) continue;
-      const float h = plane.Height(p);
-      if (std::abs(h) >= InlierBand(o, p.z())) continue;
-      const Eigen::Vector3d q = p.cast<double>();
-      sum += q;
-      outer += q * q.transpose();
-      sq += static_cast<double>(h) * h;
-      ++n;
-    }
-    if (n < 3) break;
-    plane.inliers = n;
-    plane.rms_residual_m = std::sqrt(sq / static_cast<double>(n));
-    const Eigen::Vector3d mean = sum / static_cast<double>(n);
-    plane.centroid = mean.cast<float>();
-    if (round == o.refine_rounds) break;
-    const Eigen::Matrix3d scatter = outer - static_cast<double>(n) * mean * mean.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
-    if (es.info() != Eigen::Success) break;
-    Eigen::Vector3d nrm = es.eigenvectors().col(0);
-    double d = -nrm.dot(mean);
-    if (d < 0) {
-      nrm = -nrm;
-      d = -d;
-    }
-    plane.normal = nrm.cast<float>();
-    plane.d = static_cast<float>(d);
-  }
-  return plane;
-}
-
 // Hypothesis search over the active sample points: RANSAC or PSO. Returns the best plane and
 // the number of hypotheses scored.
 std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
-                            const std::vector<int>& active, const std::vector<int>& score_set,
+                            const std::vector<int>& active, const ScoreSet& score_set,
                             const Eigen::Vector3f& up, float cos_max, float roll, Rng& rng,
                             int& hypotheses) {
   const std::uint64_t n = active.size();
@@ -257,7 +201,7 @@ std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
       const auto a = static_cast<std::size_t>(active[rng.UniformInt(n)]);
       const auto b = static_cast<std::size_t>(active[rng.UniformInt(n)]);
       const auto c = static_cast<std::size_t>(active[rng.UniformInt(n)]);
-      auto pl = PlaneFrom3(s.p[a], s.p[b], s.p[c]);
+      auto pl = PlaneFrom3(s.P(a), s.P(b), s.P(c));
       if (pl && TiltOk(*pl, up, cos_max, roll)) return pl;
     }
     return std::nullopt;
@@ -270,13 +214,13 @@ std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
       auto pl = random_plane();
       if (!pl) continue;
       ++hypotheses;
-      const double sc = Score(*pl, s, score_set);
+      const double sc = Score(*pl, score_set);
       if (sc > best_score) {
         best_score = sc;
         best = pl;
         // Adaptive stopping (Hartley & Zisserman eq. 4.18) at 99.9 % confidence, with the
         // soft score as the inlier-ratio estimate.
-        const double w = std::clamp(sc / static_cast<double>(score_set.size()), 1e-3, 0.999);
+        const double w = std::clamp(sc / static_cast<double>(score_set.x.size()), 1e-3, 0.999);
         const double k = std::log(1 - 0.999) / std::log(1 - w * w * w);
         needed = std::max(30, static_cast<int>(std::ceil(k)));
       }
@@ -297,7 +241,7 @@ std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
     const Plane pl = FromAngles(x[0], x[1], x[2]);
     ++hypotheses;
     if (!TiltOk(pl, up, cos_max, roll) || x[2] <= 0) return 0.0;
-    return Score(pl, s, score_set);
+    return Score(pl, score_set);
   };
   std::vector<Particle> swarm;
   Eigen::Vector3d gbest = Eigen::Vector3d::Zero();
@@ -341,129 +285,98 @@ std::optional<Plane> Search(const PlaneFitOptions& o, const Sample& s,
 
 }  // namespace
 
-Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud& cloud) {
-  CURIO_RETURN_IF_ERROR(o.Validate());
-  CURIO_RETURN_IF_ERROR(RequireOrganized(cloud, "cloud"));
-  Timer timer;
-  PlaneFitResult result;
-  Rng rng(o.seed);
-  const Eigen::Vector3f up = o.up ? o.up->normalized() : Eigen::Vector3f(0, -1, 0);
-  const float cos_max = static_cast<float>(std::cos(o.max_tilt_deg * std::numbers::pi / 180));
-  const float max_z = static_cast<float>(o.max_range_m);
-  const float roll = o.up ? 1.0f : static_cast<float>(std::sin(o.max_roll_deg * std::numbers::pi / 180));
 
-  const float focal = internal::EstimateFocalLength(cloud);
-  // Subsample on a grid.
-  Sample s;
-  const int step = o.subsample_step;
-  s.grid_w = (cloud.width + step - 1) / step;
-  s.grid_h = (cloud.height + step - 1) / step;
-  std::vector<int> grid_index(static_cast<std::size_t>(s.grid_w * s.grid_h), -1);
-  std::size_t valid = 0;
-  for (int y = 0; y < cloud.height; ++y)
-    for (int x = 0; x < cloud.width; ++x) {
-      const Eigen::Vector3f& p = cloud.points[cloud.Index(x, y)];
-      if (!(p.z() > 0 && p.z() < max_z)) continue;
-      ++valid;
-      if (x % step != 0 || y % step != 0) continue;
-      grid_index[static_cast<std::size_t>((y / step) * s.grid_w + x / step)] =
-          static_cast<int>(s.p.size());
-      s.p.push_back(p);
-      s.band.push_back(InlierBand(o, p.z()));
-      s.gx.push_back(x / step);
-      s.gy.push_back(y / step);
-    }
-  result.summary.valid_points = valid;
-  result.summary.sample_points = s.p.size();
-  if (valid == 0) return InvalidData("cloud has no valid points within range");
+namespace {
 
-  std::vector<int> active(s.p.size());
-  for (std::size_t i = 0; i < active.size(); ++i) active[i] = static_cast<int>(i);
-  std::vector<std::uint8_t> taken(cloud.size(), 0);
-  const std::size_t min_inliers =
-      static_cast<std::size_t>(std::ceil(o.min_plane_fraction * static_cast<double>(valid)));
-  constexpr std::size_t kScorePoints = 3000;
-  constexpr int kMinComponentCells = 25;
+// Total-least-squares refits (normal = eigenvector of the smallest eigenvalue of the scatter) on
+// the active sample points within the plane's band; the last round only counts. Returns the
+// plane with the sample inlier count and the sum of z^3 over those inliers (for the coverage).
+struct SampleFit {
+  Plane plane;
+  std::size_t inliers = 0;
+  double footprint = 0;
+};
 
-  for (int plane_no = 0; plane_no < o.max_planes; ++plane_no) {
-    // Score set: an evenly strided subset of the active points (deterministic).
-    std::vector<int> score_set;
-    const std::size_t stride = std::max<std::size_t>(1, active.size() / kScorePoints);
-    for (std::size_t i = 0; i < active.size(); i += stride) score_set.push_back(active[i]);
-    auto best = Search(o, s, active, score_set, up, cos_max, roll, rng, result.summary.hypotheses);
-    if (!best) break;
-    // Keep the sizeable 8-connected components of sample inliers (objects on a table cut it into
-    // pieces): isolated coplanar points (wall/floor crossings, noise) are rejected before the
-    // refit and the hull.
-    std::vector<int> is_inlier(grid_index.size(), 0);
+SampleFit RefineOnSample(const PlaneFitOptions& o, Plane plane, const Sample& s,
+                         const std::vector<int>& active) {
+  SampleFit out;
+  for (int round = 0; round <= o.refine_rounds; ++round) {
+    const float nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z(), d = plane.d;
+    double sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0, foot = 0;
+    std::size_t n = 0;
     for (int i : active) {
       const auto k = static_cast<std::size_t>(i);
-      if (std::abs(best->Height(s.p[k])) < s.band[k])
-        is_inlier[static_cast<std::size_t>(s.gy[k] * s.grid_w + s.gx[k])] = 1;
+      const float h = nx * s.x[k] + ny * s.y[k] + nz * s.z[k] + d;
+      if (!(std::abs(h) < s.band[k])) continue;
+      const double x = s.x[k], y = s.y[k], z = s.z[k];
+      sx += x, sy += y, sz += z;
+      xx += x * x, xy += x * y, xz += x * z, yy += y * y, yz += y * z, zz += z * z;
+      foot += z * z * z;
+      ++n;
     }
-    const std::vector<int> comp = internal::SizeableComponents(is_inlier, s.grid_w, s.grid_h,
-                                                               kMinComponentCells, 0.02);
-    std::vector<Eigen::Vector3f> pts;
-    for (int g : comp) pts.push_back(s.p[static_cast<std::size_t>(grid_index[static_cast<std::size_t>(g)])]);
-    auto ls = FitPlaneLeastSquares(pts);
-    if (!ls) break;
-    Plane plane = Refine(o, *ls, cloud, taken);
-    if (plane.inliers < min_inliers) break;
-    // Hull of the component's points in plane coordinates.
-    plane.centroid = ls->centroid;
-    const PlaneFrame frame = MakePlaneFrame(plane);
-    std::vector<Eigen::Vector2f> q;
-    q.reserve(pts.size());
-    for (const auto& p : pts) {
-      if (std::abs(plane.Height(p)) < InlierBand(o, p.z())) q.push_back(frame.ToPlane(p).head<2>());
+    if (n < 3) break;
+    out.inliers = n;
+    out.footprint = foot;
+    const double inv = 1.0 / static_cast<double>(n);
+    const Eigen::Vector3d mean(sx * inv, sy * inv, sz * inv);
+    plane.centroid = mean.cast<float>();
+    if (round == o.refine_rounds) break;
+    Eigen::Matrix3d outer;
+    outer << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    const Eigen::Matrix3d scatter = outer - static_cast<double>(n) * mean * mean.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
+    if (es.info() != Eigen::Success) break;
+    Eigen::Vector3d nrm = es.eigenvectors().col(0);
+    double dd = -nrm.dot(mean);
+    if (dd < 0) {
+      nrm = -nrm;
+      dd = -dd;
     }
-    plane.hull = ConvexHull(std::move(q));
-    plane.area_m2 = PolygonArea(plane.hull);
-    // Remove this plane's inliers (full resolution and sample), summing their footprints.
-    double footprint = 0;
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const Eigen::Vector3f& p = cloud.points[i];
-      if (taken[i] || !(p.z() > 0 && p.z() < max_z) || !(std::abs(plane.Height(p)) < InlierBand(o, p.z())))
-        continue;
-      taken[i] = 1;
-      footprint += static_cast<double>(p.z()) * p.z() * p.z();
-    }
-    plane.coverage = plane.area_m2 > 0 && plane.d > 0
-                         ? footprint / (static_cast<double>(focal) * focal * plane.d) / plane.area_m2
-                         : 0.0;
-    std::vector<int> rest;
-    for (int i : active) {
-      const auto k = static_cast<std::size_t>(i);
-      if (!(std::abs(plane.Height(s.p[k])) < s.band[k])) rest.push_back(i);
-    }
-    active.swap(rest);
-    result.planes.push_back(std::move(plane));
+    plane.normal = nrm.cast<float>();
+    plane.d = static_cast<float>(dd);
   }
+  out.plane = plane;
+  return out;
+}
 
-  // Supporting plane: within the tilt of up, near enough, large enough; the most inliers wins.
+// Whether a plane qualifies as the support; `why` says why not (empty for a tilted plane).
+bool SupportOk(const PlaneFitOptions& o, const Plane& pl, std::size_t i, const Eigen::Vector3f& up,
+               float cos_max, float roll, std::string* why) {
+  if (!TiltOk(pl, up, cos_max, roll)) return false;
+  if (pl.d > o.max_support_distance_m) {
+    *why = fmt::format("plane {} is {:.2f} m from the camera (max_support_distance_m {})", i, pl.d,
+                       o.max_support_distance_m);
+    return false;
+  }
+  if (pl.area_m2 < o.min_support_area_m2) {
+    *why = fmt::format("plane {} covers {:.3f} m^2 (min_support_area_m2 {})", i, pl.area_m2,
+                       o.min_support_area_m2);
+    return false;
+  }
+  if (pl.coverage < o.min_support_coverage) {
+    *why = fmt::format("plane {} is sparse: inliers cover {:.0f} % of its hull (min_support_coverage {})",
+                       i, 100 * pl.coverage, o.min_support_coverage);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+namespace internal {
+
+void ChooseSupport(const PlaneFitOptions& o, SampleStage& st) {
+  PlaneFitResult& result = st.result;
   std::string why;
+  result.supporting.reset();
   for (std::size_t i = 0; i < result.planes.size(); ++i) {
     const Plane& pl = result.planes[i];
-    if (!TiltOk(pl, up, cos_max, roll)) continue;
-    if (pl.d > o.max_support_distance_m) {
-      why = fmt::format("plane {} is {:.2f} m from the camera (max_support_distance_m {})", i, pl.d,
-                        o.max_support_distance_m);
-      continue;
-    }
-    if (pl.area_m2 < o.min_support_area_m2) {
-      why = fmt::format("plane {} covers {:.3f} m^2 (min_support_area_m2 {})", i, pl.area_m2,
-                        o.min_support_area_m2);
-      continue;
-    }
-    if (pl.coverage < o.min_support_coverage) {
-      why = fmt::format("plane {} is sparse: inliers cover {:.0f} % of its hull (min_support_coverage {})",
-                        i, 100 * pl.coverage, o.min_support_coverage);
-      continue;
-    }
+    if (!SupportOk(o, pl, i, st.up, st.cos_max, st.roll, &why)) continue;
     if (!result.supporting ||
         pl.inliers > result.planes[static_cast<std::size_t>(*result.supporting)].inliers)
       result.supporting = static_cast<int>(i);
   }
+  result.summary.why_no_support.clear();
   if (!result.supporting) {
     result.summary.why_no_support =
         result.planes.empty()
@@ -471,8 +384,162 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
                           o.max_tilt_deg, 100 * o.min_plane_fraction)
             : (why.empty() ? "no plane is roughly horizontal" : why);
   }
-  result.summary.seconds = timer.ElapsedSeconds();
-  return result;
+}
+
+void FinishStats(SampleStage& st, const PassTotals& totals) {
+  PlaneFitResult& result = st.result;
+  result.summary.valid_points = totals.valid;
+  for (std::size_t k = 0; k < result.planes.size(); ++k) {
+    Plane& pl = result.planes[k];
+    pl.inliers = totals.count[k];
+    pl.rms_residual_m = totals.count[k] > 0 ? std::sqrt(totals.sq[k] / static_cast<double>(totals.count[k])) : 0.0;
+    pl.coverage = pl.area_m2 > 0 && pl.d > 0
+                      ? totals.foot[k] / (static_cast<double>(st.focal) * st.focal * pl.d) / pl.area_m2
+                      : 0.0;
+  }
+}
+
+Result<SampleStage> FitPlanesOnSample(const PlaneFitOptions& o, const OrganizedCloud& cloud) {
+  CURIO_RETURN_IF_ERROR(o.Validate());
+  CURIO_RETURN_IF_ERROR(RequireOrganized(cloud, "cloud"));
+  SampleStage st;
+  PlaneFitResult& result = st.result;
+  Rng rng(o.seed);
+  st.up = o.up ? o.up->normalized() : Eigen::Vector3f(0, -1, 0);
+  st.cos_max = static_cast<float>(std::cos(o.max_tilt_deg * std::numbers::pi / 180));
+  st.roll = o.up ? 1.0f : static_cast<float>(std::sin(o.max_roll_deg * std::numbers::pi / 180));
+  const Eigen::Vector3f up = st.up;
+  const float cos_max = st.cos_max, roll = st.roll;
+  const float max_z = static_cast<float>(o.max_range_m);
+  st.focal = EstimateFocalLength(cloud);
+  const float focal = st.focal;
+  const float t0 = static_cast<float>(o.inlier_t0_m), tk = static_cast<float>(o.inlier_k_per_m);
+
+  // Subsample on a grid (every step-th pixel in x and y).
+  Sample s;
+  const int step = o.subsample_step;
+  s.grid_w = (cloud.width + step - 1) / step;
+  s.grid_h = (cloud.height + step - 1) / step;
+  const std::size_t cells = static_cast<std::size_t>(s.grid_w) * static_cast<std::size_t>(s.grid_h);
+  std::vector<int> sample_of_cell(cells, -1);
+  for (int y = 0; y < cloud.height; y += step)
+    for (int x = 0; x < cloud.width; x += step) {
+      const Eigen::Vector3f& p = cloud.points[cloud.Index(x, y)];
+      if (!(p.z() > 0 && p.z() < max_z)) continue;  // false for NaN.
+      const int cell = (y / step) * s.grid_w + x / step;
+      sample_of_cell[static_cast<std::size_t>(cell)] = static_cast<int>(s.size());
+      s.x.push_back(p.x());
+      s.y.push_back(p.y());
+      s.z.push_back(p.z());
+      s.band.push_back(t0 + tk * p.z() * p.z());
+      s.cell.push_back(cell);
+    }
+  result.summary.sample_points = s.size();
+
+  std::vector<int> active(s.size());
+  for (std::size_t i = 0; i < active.size(); ++i) active[i] = static_cast<int>(i);
+  const double min_sample_inliers = o.min_plane_fraction * static_cast<double>(s.size());
+  const double cell_area = static_cast<double>(step) * step;  // pixels per sample point.
+  constexpr std::size_t kScorePoints = 3000;
+  constexpr int kMinComponentCells = 25;
+  std::vector<int> is_inlier(cells, 0);
+  ScoreSet score_set;
+  std::string why;
+
+  for (int plane_no = 0; plane_no < o.max_planes; ++plane_no) {
+    // Score set: an evenly strided subset of the active points (deterministic).
+    score_set.x.clear(), score_set.y.clear(), score_set.z.clear(), score_set.inv_band.clear();
+    const std::size_t stride = std::max<std::size_t>(1, active.size() / kScorePoints);
+    for (std::size_t i = 0; i < active.size(); i += stride) {
+      const auto k = static_cast<std::size_t>(active[i]);
+      score_set.x.push_back(s.x[k]);
+      score_set.y.push_back(s.y[k]);
+      score_set.z.push_back(s.z[k]);
+      score_set.inv_band.push_back(1.0f / s.band[k]);
+    }
+    auto best = Search(o, s, active, score_set, up, cos_max, roll, rng, result.summary.hypotheses);
+    if (!best) break;
+    // Keep the sizeable 8-connected components of sample inliers (objects on a table cut it into
+    // pieces): isolated coplanar points (wall/floor crossings, noise) are rejected before the
+    // refit and the hull.
+    std::fill(is_inlier.begin(), is_inlier.end(), 0);
+    for (int i : active) {
+      const auto k = static_cast<std::size_t>(i);
+      if (std::abs(best->Height(s.P(k))) < s.band[k]) is_inlier[static_cast<std::size_t>(s.cell[k])] = 1;
+    }
+    const std::vector<int> comp = SizeableComponents(is_inlier, s.grid_w, s.grid_h,
+                                                               kMinComponentCells, 0.02);
+    std::vector<Eigen::Vector3f> pts;
+    pts.reserve(comp.size());
+    for (int g : comp) pts.push_back(s.P(static_cast<std::size_t>(sample_of_cell[static_cast<std::size_t>(g)])));
+    auto ls = FitPlaneLeastSquares(pts);
+    if (!ls) break;
+    SampleFit fit = RefineOnSample(o, *ls, s, active);
+    if (static_cast<double>(fit.inliers) < min_sample_inliers) break;
+    Plane plane = fit.plane;
+    plane.centroid = ls->centroid;
+    // Hull of the component's points in plane coordinates. Points on a plane map to the image by
+    // a homography, which keeps convex hulls, so only the extreme cells of each sample row and
+    // column can be hull vertices: 4 per row/column instead of all of them.
+    const PlaneFrame frame = MakePlaneFrame(plane);
+    std::fill(is_inlier.begin(), is_inlier.end(), 0);
+    for (int g : comp) {
+      const auto k = static_cast<std::size_t>(sample_of_cell[static_cast<std::size_t>(g)]);
+      if (std::abs(plane.Height(s.P(k))) < s.band[k]) is_inlier[static_cast<std::size_t>(g)] = 1;
+    }
+    std::vector<int> row_lo(static_cast<std::size_t>(s.grid_h), -1), row_hi(row_lo);
+    std::vector<int> col_lo(static_cast<std::size_t>(s.grid_w), -1), col_hi(col_lo);
+    for (int g : comp) {
+      if (!is_inlier[static_cast<std::size_t>(g)]) continue;
+      const auto gy = static_cast<std::size_t>(g / s.grid_w), gx = static_cast<std::size_t>(g % s.grid_w);
+      if (row_lo[gy] < 0 || g < row_lo[gy]) row_lo[gy] = g;
+      if (g > row_hi[gy]) row_hi[gy] = g;
+      if (col_lo[gx] < 0 || g < col_lo[gx]) col_lo[gx] = g;
+      if (g > col_hi[gx]) col_hi[gx] = g;
+    }
+    std::vector<Eigen::Vector2f> q;
+    for (const auto* ends : {&row_lo, &row_hi, &col_lo, &col_hi})
+      for (int g : *ends)
+        if (g >= 0)
+          q.push_back(frame.ToPlane(s.P(static_cast<std::size_t>(sample_of_cell[static_cast<std::size_t>(g)]))).head<2>());
+    plane.hull = ConvexHull(std::move(q));
+    plane.area_m2 = PolygonArea(plane.hull);
+    // Estimates from the sample; the full-resolution pass below replaces them.
+    plane.inliers = static_cast<std::size_t>(static_cast<double>(fit.inliers) * cell_area);
+    plane.coverage = plane.area_m2 > 0 && plane.d > 0
+                         ? fit.footprint * cell_area / (static_cast<double>(focal) * focal * plane.d) / plane.area_m2
+                         : 0.0;
+    std::vector<int> rest;
+    rest.reserve(active.size());
+    for (int i : active) {
+      const auto k = static_cast<std::size_t>(i);
+      if (!(std::abs(plane.Height(s.P(k))) < s.band[k])) rest.push_back(i);
+    }
+    active.swap(rest);
+    result.planes.push_back(std::move(plane));
+    // Planes come out largest first, so a later one would not be preferred over a support.
+    if (o.stop_at_support &&
+        SupportOk(o, result.planes.back(), result.planes.size() - 1, up, cos_max, roll, &why))
+      break;
+  }
+
+  // The support as the subsample estimates judge it; the full-resolution pass confirms it.
+  ChooseSupport(o, st);
+  return st;
+}
+
+}  // namespace internal
+
+Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud& cloud) {
+  Timer timer;
+  CURIO_ASSIGN_OR_RETURN(internal::SampleStage st, internal::FitPlanesOnSample(o, cloud));
+  const internal::PassTotals totals =
+      internal::ClassifyPixels(o, cloud, st, [](std::size_t, int, int, const Eigen::Vector3f&, int) {});
+  if (totals.valid == 0) return InvalidData("cloud has no valid points within range");
+  internal::FinishStats(st, totals);
+  internal::ChooseSupport(o, st);
+  st.result.summary.seconds = timer.ElapsedSeconds();
+  return std::move(st.result);
 }
 
 }  // namespace curio::perception3d

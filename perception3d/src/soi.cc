@@ -7,10 +7,13 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
 
 #include "curio/perception3d/attention.h"
 #include "grid.h"
+#include "hull.h"
+#include "soi_internal.h"
 
 namespace curio::perception3d {
 
@@ -37,44 +40,53 @@ Status SoiOptions::Validate() const {
 }
 
 void ComputeSoiGeometry(const OrganizedCloud& cloud, const PlaneFrame& frame, Soi& soi) {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Vector2d mean2 = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  std::size_t n = 0;
+  const int w = cloud.width;
   soi.x0 = cloud.width;
   soi.y0 = cloud.height;
   soi.x1 = -1;
   soi.y1 = -1;
-  std::vector<Eigen::Vector3f> q;
-  q.reserve(soi.pixels.size());
+  // Pass 1: bounding box, centroid and the footprint's 2D scatter in plane coordinates.
+  const Eigen::Vector3f ax = frame.rotation.row(0).transpose(), ay = frame.rotation.row(1).transpose();
+  double sx = 0, sy = 0, sz = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
+  std::size_t n = 0;
+  int y = -1, row_end = 0;  // pixels ascend, so the row advances without a division.
   for (int i : soi.pixels) {
-    const int x = i % cloud.width, y = i / cloud.width;
+    if (i >= row_end) {
+      y = i / w;
+      row_end = (y + 1) * w;
+    }
+    const int x = i - y * w;
     soi.x0 = std::min(soi.x0, x);
     soi.x1 = std::max(soi.x1, x);
     soi.y0 = std::min(soi.y0, y);
     soi.y1 = std::max(soi.y1, y);
     const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(i)];
     if (!p.allFinite()) continue;
-    sum += p.cast<double>();
-    q.push_back(frame.ToPlane(p));
-    mean2 += q.back().head<2>().cast<double>();
+    sx += p.x(), sy += p.y(), sz += p.z();
+    const Eigen::Vector3f r = p - frame.origin;
+    const double u = ax.dot(r), v = ay.dot(r);
+    su += u, sv += v, suu += u * u, suv += u * v, svv += v * v;
     ++n;
   }
   if (n == 0) return;
-  soi.centroid = (sum / static_cast<double>(n)).cast<float>();
-  mean2 /= static_cast<double>(n);
-  for (const auto& v : q) {
-    const Eigen::Vector2d d = v.head<2>().cast<double>() - mean2;
-    cov += d * d.transpose();
-  }
+  const double inv = 1.0 / static_cast<double>(n);
+  soi.centroid = Eigen::Vector3f(static_cast<float>(sx * inv), static_cast<float>(sy * inv),
+                                 static_cast<float>(sz * inv));
+  const Eigen::Vector2d mean2(su * inv, sv * inv);
+  Eigen::Matrix2d cov;
+  cov << suu - su * mean2.x(), suv - su * mean2.y(), suv - su * mean2.y(), svv - sv * mean2.y();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
   Eigen::Vector2d major = es.eigenvectors().col(1);
   if (major.x() < 0 || (major.x() == 0 && major.y() < 0)) major = -major;  // canonical sign.
   const Eigen::Vector2d minor(-major.y(), major.x());
+  // Pass 2: extents along the footprint's principal axes and the height.
   double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
-  for (const auto& v : q) {
-    const Eigen::Vector2d d = v.head<2>().cast<double>() - mean2;
-    const double c[3] = {d.dot(major), d.dot(minor), static_cast<double>(v.z())};
+  for (int i : soi.pixels) {
+    const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(i)];
+    if (!p.allFinite()) continue;
+    const Eigen::Vector3f q = frame.ToPlane(p);
+    const Eigen::Vector2d d(static_cast<double>(q.x()) - mean2.x(), static_cast<double>(q.y()) - mean2.y());
+    const double c[3] = {d.dot(major), d.dot(minor), static_cast<double>(q.z())};
     for (int k = 0; k < 3; ++k) {
       lo[k] = std::min(lo[k], c[k]);
       hi[k] = std::max(hi[k], c[k]);
@@ -96,67 +108,100 @@ Result<std::vector<Soi>> ExtractSois(const SoiOptions& o, const PlaneFitOptions&
   CURIO_RETURN_IF_ERROR(po.Validate());
   CURIO_RETURN_IF_ERROR(RequireOrganized(cloud, "cloud"));
   const int w = cloud.width, h = cloud.height;
-  const std::size_t n = cloud.size();
-  const PlaneFrame frame = MakePlaneFrame(support);
+  const internal::CandidateTest test(o, po, support);
   const float max_z = static_cast<float>(po.max_range_m);
-  const auto fly = [&](float z) { return static_cast<float>(o.flying_t0_m + o.flying_k_per_m * z * z); };
-  const auto adj = [&](float z) {
-    return static_cast<float>(o.adjacency_t0_m + o.adjacency_k_per_m * z * z);
-  };
-
-  // Candidates: in the height band, not flying, inside the hull.
-  std::vector<int> cand(n, 0);
+  const Eigen::Vector3f* pts = cloud.points.data();
+  std::vector<std::uint8_t> cand(cloud.size(), 0);
+  std::vector<int> cand_pixels;
   for (int y = 0; y < h; ++y) {
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
     for (int x = 0; x < w; ++x) {
-      const std::size_t i = cloud.Index(x, y);
-      const Eigen::Vector3f& p = cloud.points[i];
-      if (!(p.z() > 0 && p.z() < max_z)) continue;
-      const float ht = support.Height(p);
-      if (ht < InlierBand(po, p.z()) + static_cast<float>(o.min_height_m) ||
-          ht > static_cast<float>(o.max_height_m))
-        continue;
-      const float t = fly(p.z());
-      bool flying = false;
-      const int nx[4] = {x - 1, x + 1, x, x};
-      const int ny[4] = {y, y, y - 1, y + 1};
-      for (int k = 0; k < 4 && !flying; ++k) {
-        if (nx[k] < 0 || nx[k] >= w || ny[k] < 0 || ny[k] >= h) continue;
-        const float zq = cloud.points[cloud.Index(nx[k], ny[k])].z();
-        if (std::isfinite(zq) && std::abs(zq - p.z()) > t) flying = true;
-      }
-      if (flying) continue;
-      if (!InsideHull(support.hull, frame.ToPlane(p).head<2>(), static_cast<float>(o.hull_margin_m)))
-        continue;
+      const std::size_t i = row + static_cast<std::size_t>(x);
+      const Eigen::Vector3f& p = pts[i];
+      if (!(p.z() > 0 && p.z() < max_z)) continue;  // false for NaN.
+      if (!test(pts, w, h, x, y, i, p, test.Height(p))) continue;
       cand[i] = 1;
+      cand_pixels.push_back(static_cast<int>(i));
     }
   }
-  // Union-find over 8-neighbours with depth-dependent adjacency.
-  internal::UnionFind uf(n);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const int i = y * w + x;
-      if (!cand[static_cast<std::size_t>(i)]) continue;
-      const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(i)];
-      const float t = adj(p.z());
-      const int nb[4] = {x > 0 ? i - 1 : -1, y > 0 ? i - w : -1, (x > 0 && y > 0) ? i - w - 1 : -1,
-                         (x + 1 < w && y > 0) ? i - w + 1 : -1};
-      for (int j : nb) {
-        if (j < 0 || !cand[static_cast<std::size_t>(j)]) continue;
-        if ((cloud.points[static_cast<std::size_t>(j)] - p).norm() < t) uf.Unite(i, j);
+  return internal::ClusterCandidates(o, cloud, test.frame(), cand, cand_pixels);
+}
+
+namespace internal {
+
+std::vector<Soi> ClusterCandidates(const SoiOptions& o, const OrganizedCloud& cloud,
+                                   const PlaneFrame& frame, const std::vector<std::uint8_t>& cand,
+                                   const std::vector<int>& cand_pixels) {
+  const int w = cloud.width;
+  const std::size_t n = cloud.size();
+  const Eigen::Vector3f* pts = cloud.points.data();
+  const float adj0 = static_cast<float>(o.adjacency_t0_m), adj_k = static_cast<float>(o.adjacency_k_per_m);
+  // Connected components in one raster pass over the candidates (8-neighbours already visited:
+  // left, up-left, up, up-right) with union-find on provisional labels (Wu, Otoo & Suzuki 2009);
+  // neighbours join when |p - q| < t0 + k z^2.
+  // Provisional labels are read only where they were written (candidates, in raster order).
+  const std::unique_ptr<int[]> label = std::make_unique_for_overwrite<int[]>(n);
+  std::vector<int> parent;
+  parent.reserve(cand_pixels.size() / 8 + 16);
+  auto find = [&parent](int a) {
+    while (parent[static_cast<std::size_t>(a)] != a) {
+      parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
+      a = parent[static_cast<std::size_t>(a)];
+    }
+    return a;
+  };
+  int y = -1, row_end = 0;
+  for (int i : cand_pixels) {
+    if (i >= row_end) {
+      y = i / w;
+      row_end = (y + 1) * w;
+    }
+    const int x = i - y * w;
+    const Eigen::Vector3f& p = pts[static_cast<std::size_t>(i)];
+    const float t = adj0 + adj_k * p.z() * p.z();
+    const float t2 = t * t;
+    int mine = -1;
+    const int nb[4] = {x > 0 ? i - 1 : -1, (x > 0 && y > 0) ? i - w - 1 : -1, y > 0 ? i - w : -1,
+                       (x + 1 < w && y > 0) ? i - w + 1 : -1};
+    for (int j : nb) {
+      if (j < 0 || !cand[static_cast<std::size_t>(j)]) continue;
+      if (!((pts[static_cast<std::size_t>(j)] - p).squaredNorm() < t2)) continue;
+      const int r = find(label[static_cast<std::size_t>(j)]);
+      if (mine < 0) {
+        mine = r;
+      } else if (r != mine) {  // the smaller label becomes the root.
+        if (r < mine) {
+          parent[static_cast<std::size_t>(mine)] = r;
+          mine = r;
+        } else {
+          parent[static_cast<std::size_t>(r)] = mine;
+        }
       }
     }
-  }
-  std::vector<int> comp_of(n, -1);
-  std::vector<Soi> sois;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!cand[i]) continue;
-    const auto r = static_cast<std::size_t>(uf.Find(static_cast<int>(i)));
-    if (uf.Size(static_cast<int>(r)) < o.min_points) continue;
-    if (comp_of[r] < 0) {
-      comp_of[r] = static_cast<int>(sois.size());
-      sois.emplace_back();
+    if (mine < 0) {
+      mine = static_cast<int>(parent.size());
+      parent.push_back(mine);
     }
-    sois[static_cast<std::size_t>(comp_of[r])].pixels.push_back(static_cast<int>(i));
+    label[static_cast<std::size_t>(i)] = mine;
+  }
+  std::vector<int> size(parent.size(), 0);
+  for (int i : cand_pixels) {
+    const int r = find(label[static_cast<std::size_t>(i)]);
+    label[static_cast<std::size_t>(i)] = r;
+    ++size[static_cast<std::size_t>(r)];
+  }
+  // SOIs in raster order of their first pixel; pixels ascending.
+  std::vector<int> soi_of(parent.size(), -1);
+  std::vector<Soi> sois;
+  for (int i : cand_pixels) {
+    const auto r = static_cast<std::size_t>(label[static_cast<std::size_t>(i)]);
+    if (size[r] < o.min_points) continue;
+    if (soi_of[r] < 0) {
+      soi_of[r] = static_cast<int>(sois.size());
+      sois.emplace_back();
+      sois.back().pixels.reserve(static_cast<std::size_t>(size[r]));
+    }
+    sois[static_cast<std::size_t>(soi_of[r])].pixels.push_back(i);
   }
   std::vector<Soi> kept;
   for (auto& s : sois) {
@@ -169,4 +214,5 @@ Result<std::vector<Soi>> ExtractSois(const SoiOptions& o, const PlaneFitOptions&
   return kept;
 }
 
+}  // namespace internal
 }  // namespace curio::perception3d

@@ -3,6 +3,15 @@ curio_add_test(NAME perception3d_io_test SOURCES io_test.cc LIBS curio::percepti
 curio_add_test(NAME perception3d_mosd_test SOURCES mosd_eval_test.cc LIBS curio::perception3d
   LABELS integration)
 curio_add_test(NAME perception3d_attention_test SOURCES attention_test.cc LIBS curio::perception3d)
+# White-box tests of internal helpers (hull.h).
+target_include_directories(perception3d_attention_test PRIVATE ${PROJECT_SOURCE_DIR}/perception3d/src)
 # Object types (issue 11): synthetic multi-view models and the real milk-carton fixture.
 curio_add_test(NAME perception3d_object_model_test SOURCES object_model_test.cc
   LIBS curio::perception3d LABELS integration)
+# `curio attend` through the real binary: exit codes and messages per bad input, tracked sequences.
+if(TARGET curio)
+  curio_add_test(NAME perception3d_cli_test SOURCES cli_test.cc LIBS curio::perception3d
+    LABELS integration)
+  target_compile_definitions(perception3d_cli_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
+  add_dependencies(perception3d_cli_test curio)
+endif()

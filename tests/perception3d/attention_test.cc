@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -15,6 +16,8 @@
 #include "curio/perception3d/io.h"
 #include "curio/perception3d/pipeline.h"
 #include "curio/perception3d/tracking.h"
+#include "curio/core/rng.h"
+#include "hull.h"
 
 namespace curio::perception3d {
 namespace {
@@ -147,7 +150,61 @@ TEST(perception3dPlane, ParticleSwarmAgreesWithRansac) {
 TEST(perception3dPlane, InvalidOptionsNameTheField) {
   PlaneFitOptions o;
   o.max_planes = 0;
-  EXPECT_EQ(o.Validate().ToString(), "PlaneFitOptions::max_planes = 0; must be >= 1");
+  EXPECT_EQ(o.Validate().ToString(), "PlaneFitOptions::max_planes = 0; must be in [1, 64]");
+}
+
+// The full-resolution pass labels each pixel with the first plane claiming it; with one plane the
+// labels equal the band test of PlaneInlierMask and the counts match.
+TEST(perception3dPlane, LabelsAreTheFullResolutionInliers) {
+  const OrganizedCloud c = Render(TwoBoxes());
+  PlaneFitOptions o;
+  auto r = FitPlanes(o, c);
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(r->planes.size(), 1U);  // stops at the support.
+  ASSERT_EQ(r->labels.size(), c.size());
+  const std::vector<std::uint8_t> mask = PlaneInlierMask(o, r->planes[0], c);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    EXPECT_EQ(r->labels[i] == 0, mask[i] == 1) << i;
+    n += mask[i];
+  }
+  EXPECT_EQ(r->planes[0].inliers, n);
+  EXPECT_EQ(r->summary.valid_points, c.CountValid());
+  // Without the early stop, further planes (the box faces are too small) are not found either.
+  o.stop_at_support = false;
+  auto all = FitPlanes(o, c);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->support()->normal, r->support()->normal);
+}
+
+// The strip-table hull test answers exactly as InsideHull for grown, exact and shrunk hulls.
+TEST(perception3dHull, StripTesterEqualsInsideHull) {
+  Rng rng(3);
+  for (int poly = 0; poly < 20; ++poly) {
+    std::vector<Eigen::Vector2f> pts;
+    const int n = 3 + static_cast<int>(rng.UniformInt(60));
+    for (int i = 0; i < n; ++i)
+      pts.emplace_back(static_cast<float>(rng.Uniform() * 1.2 - 0.6), static_cast<float>(rng.Uniform() * 0.8));
+    const std::vector<Eigen::Vector2f> hull = internal::ConvexHull(pts);
+    for (float margin : {-0.3f, -0.05f, 0.0f, 0.02f, 0.1f}) {
+      const internal::HullTester tester(hull, margin);
+      int inside = 0;
+      for (int q = 0; q < 5000; ++q) {
+        const Eigen::Vector2f p(static_cast<float>(rng.Uniform() * 1.6 - 0.8),
+                                static_cast<float>(rng.Uniform() * 1.2 - 0.2));
+        const bool truth = InsideHull(hull, p, margin);
+        inside += truth ? 1 : 0;
+        ASSERT_EQ(tester.Inside(p), truth) << "polygon " << poly << " margin " << margin << " at "
+                                           << p.transpose();
+      }
+      if (margin >= 0) {
+        EXPECT_GT(inside, 0);
+      }
+    }
+  }
+  const Eigen::Vector2f nan(std::numeric_limits<float>::quiet_NaN(), 0.0f);
+  EXPECT_FALSE(internal::HullTester({{0, 0}, {1, 0}, {0, 1}}, 0.0f).Inside(nan));
+  EXPECT_FALSE(internal::HullTester({{0, 0}, {1, 0}}, 0.5f).Inside({0.5f, 0.0f}));  // < 3 points.
 }
 
 TEST(perception3dAttention, TwoSeparateBoxesGiveTwoSoisWithTheirPixels) {

@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Supporting-plane detection on organized clouds: hypotheses on a pixel subsample, scored on the
-// subsample, refined by least squares on all inliers at full resolution, with depth-dependent
-// inlier bands t(z) = t0 + k z^2 (Kinect depth noise grows with z^2; Khoshelham & Elberink 2012,
-// eq. 9). Several planes are extracted one after another (inliers removed), and the supporting one
-// is chosen by orientation (about horizontal given an up vector), size and having points above it.
+// Supporting-plane detection on organized clouds: hypotheses on a pixel subsample (every 4th pixel
+// in x and y), scored on a strided part of it, refined by least squares on the subsample's
+// inliers, then one classification pass over all pixels, with depth-dependent inlier bands
+// t(z) = t0 + k z^2 (Kinect depth noise grows with z^2; Khoshelham & Elberink 2012, eq. 9).
+// Several planes are extracted one after another (inliers removed), and the supporting one is
+// chosen by orientation (about horizontal given an up vector), size and coverage. The subsample
+// holds ~19k of 307k points; a least-squares plane from it differs from the full-resolution one by
+// far less than the sensor noise, and the per-pixel work is then a single pass.
 
 #include <Eigen/Core>
 
@@ -25,9 +28,10 @@ struct Plane {
   Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
   float d = 0.0f;
   Eigen::Vector3f centroid = Eigen::Vector3f::Zero();  // mean of the inliers, metres.
-  std::size_t inliers = 0;                             // full-resolution inlier count.
-  double rms_residual_m = 0;                           // of the full-resolution inliers.
-  /// Convex hull of the inliers in plane coordinates (see PlaneFrame), counter-clockwise.
+  std::size_t inliers = 0;  // full-resolution inliers (pixels this plane claims, PlaneFitResult::labels).
+  double rms_residual_m = 0;  // of the full-resolution inliers.
+  /// Convex hull of the subsample inliers (the plane's sizeable connected pieces) in plane
+  /// coordinates (see PlaneFrame), counter-clockwise.
   std::vector<Eigen::Vector2f> hull;
   double area_m2 = 0;  // area of the hull.
   /// Fraction of the hull covered by inliers: sum over inliers of the pixel footprint on the
@@ -52,7 +56,8 @@ struct PlaneFrame {
 /// The frame of a plane; axis_x is the camera x axis projected into the plane (deterministic).
 PlaneFrame MakePlaneFrame(const Plane& plane);
 
-/// True when point q (plane coordinates) is inside the convex hull grown by `margin_m`.
+/// True when point q (plane coordinates) is inside the convex hull grown by `margin_m` (false
+/// for a non-finite q or a hull of fewer than 3 points).
 bool InsideHull(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& q, float margin_m);
 
 enum class PlaneFitMethod {
@@ -68,8 +73,12 @@ struct PlaneFitOptions {
   int pso_iterations = 25;           // swarm updates (PSO); >= 1.
   double inlier_t0_m = 0.006;        // inlier band t(z) = t0 + k z^2; > 0.
   double inlier_k_per_m = 0.006;     // k, metres^-1; >= 0.
-  int refine_rounds = 2;             // least-squares refits on the full-resolution inliers; >= 0.
-  int max_planes = 3;                // planes extracted one after another; >= 1.
+  int refine_rounds = 2;             // least-squares refits on the subsample's inliers; >= 0.
+  int max_planes = 3;                // planes extracted one after another; in [1, 64].
+  /// Stop extracting once a plane qualifies as the support (judged on subsample estimates of
+  /// its coverage). Planes come out largest first, so later ones would not be chosen anyway;
+  /// false extracts max_planes planes whenever they exist.
+  bool stop_at_support = true;
   double min_plane_fraction = 0.10;  // a plane needs this fraction of the valid points (the
                                      // robot looks at the surface it works on); (0, 1].
   double max_range_m = 3.5;          // ignore points farther than this (Kinect noise); > 0.
@@ -98,6 +107,9 @@ struct PlaneFitSummary {
 struct PlaneFitResult {
   std::vector<Plane> planes;          // in extraction order (largest first).
   std::optional<int> supporting;      // index into planes.
+  /// Per pixel (y * width + x): the index of the first plane, in extraction order, whose band
+  /// holds the point, or -1 (hole, out of range, or on no plane).
+  std::vector<std::int8_t> labels;
   PlaneFitSummary summary;
   const Plane* support() const { return supporting ? &planes[static_cast<std::size_t>(*supporting)] : nullptr; }
 };
@@ -110,7 +122,7 @@ inline float InlierBand(const PlaneFitOptions& o, float z) {
 /// Finds planes in an organized cloud and chooses the supporting one. Preconditions checked:
 /// options valid (InvalidArgument), RequireOrganized (InvalidData). No supporting plane is not an
 /// error: `supporting` is empty and `summary.why_no_support` says why. Cost: O(iterations x
-/// subsample) + O(pixels x refine_rounds).
+/// subsample) + one O(pixels x planes) pass.
 Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& options, const OrganizedCloud& cloud);
 
 /// Least-squares plane (total least squares: normal = eigenvector of the smallest eigenvalue of

@@ -35,12 +35,18 @@ Result<std::vector<Soi>> SplitSois(const SplitOptions& options, const OrganizedC
 struct RefineOptions {
   int iterations = 3;       // GrabCut iterations; >= 1.
   int margin_px = 12;       // crop margin around the SOI bounding box; >= 1.
+  /// GrabCut runs on the crop shrunk so that its longer side is at most this many pixels; the
+  /// result is scaled back and its border re-labelled at full resolution with GrabCut's colour
+  /// models. 0 or >= 16; 0 runs at full resolution.
+  int max_side_px = 120;
   Status Validate() const;
 };
 
 /// Refines each SOI mask with GrabCut on the colour crop: SOI pixels probable foreground, their
-/// 2-px erosion definite foreground, plane inliers definite background, other pixels of the crop
-/// probable background. Pixels claimed by another SOI stay background. Needs colour.
+/// 2-px erosion definite foreground, plane inliers more than 4 px from the SOI definite
+/// background, other pixels of the crop probable background. Pixels claimed by another SOI stay
+/// background. Large crops are processed coarse-to-fine (see max_side_px). A result below half or
+/// above twice the SOI's size keeps the SOI mask. Needs colour.
 Result<std::vector<Soi>> RefineMasks(const RefineOptions& options, const OrganizedCloud& cloud,
                                      const std::vector<std::uint8_t>& plane_mask,
                                      std::vector<Soi> sois);

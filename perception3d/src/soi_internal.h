@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The per-pixel SOI candidate test and the clustering of candidates, shared by ExtractSois and
+// the fused full-resolution pass of Attend.
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "curio/perception3d/attention.h"
+#include "curio/perception3d/plane.h"
+#include "hull.h"
+
+namespace curio::perception3d::internal {
+
+/// A pixel is a SOI candidate when it lies in the height band above the support, is not a flying
+/// pixel (no depth jump beyond t0 + k z^2 to a 4-neighbour) and projects inside the support's
+/// hull (grown by hull_margin_m).
+class CandidateTest {
+ public:
+  CandidateTest(const SoiOptions& o, const PlaneFitOptions& po, const Plane& support)
+      : frame_(MakePlaneFrame(support)),
+        hull_(support.hull, static_cast<float>(o.hull_margin_m)),
+        normal_(support.normal),
+        d_(support.d),
+        band0_(static_cast<float>(po.inlier_t0_m + o.min_height_m)),
+        band_k_(static_cast<float>(po.inlier_k_per_m)),
+        max_h_(static_cast<float>(o.max_height_m)),
+        fly0_(static_cast<float>(o.flying_t0_m)),
+        fly_k_(static_cast<float>(o.flying_k_per_m)),
+        ax_(frame_.rotation.row(0).transpose()),
+        ay_(frame_.rotation.row(1).transpose()) {}
+
+  float Height(const Eigen::Vector3f& p) const { return normal_.dot(p) + d_; }
+  /// Pixel i = (x, y) of a w x h grid `pts` with point p (0 < z < max range) and height ht.
+  bool operator()(const Eigen::Vector3f* pts, int w, int h, int x, int y, std::size_t i,
+                  const Eigen::Vector3f& p, float ht) const {
+    const float z = p.z();
+    if (ht < band0_ + band_k_ * z * z || ht > max_h_) return false;
+    const float t = fly0_ + fly_k_ * z * z;
+    const auto sw = static_cast<std::size_t>(w);
+    // A NaN neighbour compares false: holes do not make a pixel flying.
+    if ((x > 0 && std::abs(pts[i - 1].z() - z) > t) || (x + 1 < w && std::abs(pts[i + 1].z() - z) > t) ||
+        (y > 0 && std::abs(pts[i - sw].z() - z) > t) || (y + 1 < h && std::abs(pts[i + sw].z() - z) > t))
+      return false;
+    const Eigen::Vector3f r = p - frame_.origin;
+    return hull_.Inside({ax_.dot(r), ay_.dot(r)});
+  }
+  const PlaneFrame& frame() const { return frame_; }
+
+ private:
+  PlaneFrame frame_;
+  HullTester hull_;
+  Eigen::Vector3f normal_;
+  float d_, band0_, band_k_, max_h_, fly0_, fly_k_;
+  Eigen::Vector3f ax_, ay_;
+};
+
+/// Clusters candidate pixels (`cand` per pixel, `cand_pixels` ascending) into SOIs: union-find
+/// over 8-neighbours with depth-dependent adjacency, minimum pixel count and metric extent.
+std::vector<Soi> ClusterCandidates(const SoiOptions& o, const OrganizedCloud& cloud,
+                                   const PlaneFrame& frame, const std::vector<std::uint8_t>& cand,
+                                   const std::vector<int>& cand_pixels);
+
+}  // namespace curio::perception3d::internal
