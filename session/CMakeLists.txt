@@ -22,3 +22,15 @@ target_include_directories(curio_session PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(curio_session
   PUBLIC curio::core curio::perception3d Eigen3::Eigen
   PRIVATE fmt::fmt curio::warnings)
+# The ROS 1 bag importer is compiled only when Debian's rosbag is found. The ROS headers stay in one
+# translation unit, src/import_rosbag.cc, built as C++17 (ROS 1's generated message headers need
+# std::allocator<void>::rebind, gone in C++20) behind the plain interface of src/rosbag_io.h.
+if(CURIO_HAVE_ROSBAG)
+  add_library(curio_session_rosbag OBJECT src/import_rosbag.cc)
+  set_target_properties(curio_session_rosbag PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(curio_session_rosbag PRIVATE curio::rosbag curio::warnings)
+  target_sources(curio_session PRIVATE src/import_bag.cc)
+  target_sources(curio_session PRIVATE $<TARGET_OBJECTS:curio_session_rosbag>)
+  target_link_libraries(curio_session PRIVATE curio::rosbag)
+  target_compile_definitions(curio_session PRIVATE CURIO_HAVE_ROSBAG=1)
+endif()

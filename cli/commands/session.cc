@@ -110,15 +110,17 @@ void Register_session(CLI::App& app, CommandRegistry& registry) {
   auto ia = std::make_shared<ImportArgs>();
   CLI::App* im = registry.Add(
       app, "import",
-      "Convert a TUM RGB-D folder, a PCD sequence or PCL ImageGrabber TIFF frames to a recording",
+      "Convert a TUM RGB-D folder, a PCD sequence, PCL ImageGrabber TIFF frames or a ROS 1 bag to a "
+      "recording",
       [ia](Context& ctx) { return RunImport(ctx, *ia); });
-  registry.Bind(im, "input", ia->input, "input folder (or a single .pcd / .tiff file)")->required();
+  registry.Bind(im, "input", ia->input, "input folder (or a single .pcd / .bag file)")->required();
   registry.Bind(im, "--out", ia->out, "output recording folder")->required();
   registry.BindEnum(im, "--layout", ia->options.layout,
                     {{"auto", session::ImportLayout::kAuto},
                      {"tum", session::ImportLayout::kTum},
                      {"pcd", session::ImportLayout::kPcdSequence},
-                     {"grabber", session::ImportLayout::kImageGrabber}},
+                     {"grabber", session::ImportLayout::kImageGrabber},
+                     {"rosbag", session::ImportLayout::kRosbag}},
                     "input layout (auto: detect)", "layout");
   registry.Bind(im, "--transcript", ia->options.transcript,
                 "transcript.jsonl to copy in (checked line by line)", "transcript");
@@ -128,7 +130,15 @@ void Register_session(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(im, "--max-frames", ia->options.max_frames, "import at most this many frames (0: all)",
                 "max_frames");
   registry.Bind(im, "--max-dt", ia->options.max_dt,
-                "TUM: largest |t_rgb - t_depth| for a pair, seconds", "max_dt");
+                "TUM, rosbag: largest |t_rgb - t_depth| for a pair, seconds", "max_dt");
+  registry.Bind(im, "--depth-topic", ia->options.depth_topic,
+                "rosbag: sensor_msgs/Image depth topic (16UC1 mm or 32FC1 m)", "depth_topic");
+  registry.Bind(im, "--color-topic", ia->options.color_topic,
+                "rosbag: sensor_msgs/Image colour topic (rgb8, bgr8, rgba8, bgra8)", "color_topic");
+  registry.Bind(im, "--info-topic", ia->options.info_topic,
+                "rosbag: sensor_msgs/CameraInfo topic for the intrinsics", "info_topic");
+  registry.Bind(im, "--speech-topic", ia->options.speech_topic,
+                "rosbag: std_msgs/String topic whose messages become tutor lines", "speech_topic");
   registry.BindFlag(im, "--overwrite", ia->options.overwrite, "replace an existing recording",
                     "overwrite");
 

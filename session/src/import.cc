@@ -13,6 +13,7 @@
 #include "curio/perception3d/io.h"
 #include "curio/session/writer.h"
 #include "fields.h"
+#include "import_internal.h"
 #include "parse.h"
 
 namespace curio::session {
@@ -62,6 +63,74 @@ Result<double> ParseGrabberTimestamp(const std::string& s) {
   return days * 86400.0 + h * 3600.0 + mi * 60.0 + sec + frac;
 }
 
+namespace internal {
+
+Intrinsics FromCamera(const perception3d::CameraIntrinsics& c, int w, int h) {
+  Intrinsics k = c;
+  k.width = c.width > 0 ? c.width : w;
+  k.height = c.height > 0 ? c.height : h;
+  return k;
+}
+
+Status AddTranscript(const ImportOptions& o, RecordingWriter& w, ImportSummary* s) {
+  if (o.transcript.empty()) return Status::Ok();
+  CURIO_ASSIGN_OR_RETURN(std::vector<Utterance> lines, ReadTranscript(o.transcript));
+  for (auto& u : lines) w.AddUtterance(std::move(u));
+  s->utterances = static_cast<int>(lines.size());
+  return Status::Ok();
+}
+
+Result<std::optional<perception3d::IntrinsicsFile>> OverrideIntrinsics(const ImportOptions& o) {
+  if (o.intrinsics.empty()) return std::optional<perception3d::IntrinsicsFile>();
+  CURIO_ASSIGN_OR_RETURN(perception3d::IntrinsicsFile f, perception3d::ReadIntrinsics(o.intrinsics));
+  return std::optional<perception3d::IntrinsicsFile>(f);
+}
+
+bool Enough(const ImportOptions& o, const RecordingWriter& w) {
+  return o.max_frames > 0 && w.frame_count() >= o.max_frames;
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> AssociateNearest(const std::vector<double>& depth,
+                                                                  const std::vector<double>& color,
+                                                                  double max_dt,
+                                                                  std::vector<std::size_t>* unpaired) {
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;
+  if (color.empty()) {
+    for (std::size_t i = 0; i < depth.size(); ++i) unpaired->push_back(i);
+    return pairs;
+  }
+  std::size_t j = 0;
+  std::size_t last = static_cast<std::size_t>(-1);
+  for (std::size_t i = 0; i < depth.size(); ++i) {
+    while (j + 1 < color.size() && std::abs(color[j + 1] - depth[i]) <= std::abs(color[j] - depth[i]))
+      ++j;
+    if (std::abs(color[j] - depth[i]) > max_dt || j == last) {
+      unpaired->push_back(i);
+      continue;
+    }
+    pairs.emplace_back(i, j);
+    last = j;
+  }
+  return pairs;
+}
+
+#ifndef CURIO_HAVE_ROSBAG
+Result<ImportSummary> ImportRosbag(const std::string& bag, const std::string&,
+                                   const ImportOptions&) {
+  return Unsupported(fmt::format(
+      "{}: this curio was built without ROS bag support (install librosbag-storage-dev, "
+      "libsensor-msgs-dev and libstd-msgs-dev — scripts/install-deps — and rebuild)",
+      bag));
+}
+#endif
+
+}  // namespace internal
+
+using internal::AddTranscript;
+using internal::Enough;
+using internal::FromCamera;
+using internal::OverrideIntrinsics;
+
 namespace {
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
@@ -76,13 +145,6 @@ std::vector<fs::path> ListFiles(const fs::path& dir, const std::string& suffix) 
       out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
-}
-
-Intrinsics FromCamera(const perception3d::CameraIntrinsics& c, int w, int h) {
-  Intrinsics k = c;
-  k.width = c.width > 0 ? c.width : w;
-  k.height = c.height > 0 ? c.height : h;
-  return k;
 }
 
 /// Reads a TUM list ("timestamp path" per line, '#' comments).
@@ -119,24 +181,6 @@ Result<std::vector<std::pair<double, std::string>>> ReadTumList(const fs::path& 
   return out;
 }
 
-Status AddTranscript(const ImportOptions& o, RecordingWriter& w, ImportSummary* s) {
-  if (o.transcript.empty()) return Status::Ok();
-  CURIO_ASSIGN_OR_RETURN(std::vector<Utterance> lines, ReadTranscript(o.transcript));
-  for (auto& u : lines) w.AddUtterance(std::move(u));
-  s->utterances = static_cast<int>(lines.size());
-  return Status::Ok();
-}
-
-Result<std::optional<perception3d::IntrinsicsFile>> OverrideIntrinsics(const ImportOptions& o) {
-  if (o.intrinsics.empty()) return std::optional<perception3d::IntrinsicsFile>();
-  CURIO_ASSIGN_OR_RETURN(perception3d::IntrinsicsFile f, perception3d::ReadIntrinsics(o.intrinsics));
-  return std::optional<perception3d::IntrinsicsFile>(f);
-}
-
-bool Enough(const ImportOptions& o, const RecordingWriter& w) {
-  return o.max_frames > 0 && w.frame_count() >= o.max_frames;
-}
-
 Result<ImportSummary> ImportTum(const fs::path& in, const std::string& out, const ImportOptions& o) {
   ImportSummary s;
   s.layout = "tum";
@@ -146,24 +190,16 @@ Result<ImportSummary> ImportTum(const fs::path& in, const std::string& out, cons
   if (rgb.empty() || depth.empty())
     return InvalidData(fmt::format("{}: rgb.txt and depth.txt must list at least one image", in.string()));
   CURIO_ASSIGN_OR_RETURN(auto ko, OverrideIntrinsics(o));
-  // Associate each depth image with the nearest colour image (TUM associate.py rule).
-  std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  std::size_t j = 0;
-  std::size_t last_rgb = static_cast<std::size_t>(-1);
-  for (std::size_t i = 0; i < depth.size(); ++i) {
-    while (j + 1 < rgb.size() &&
-           std::abs(rgb[j + 1].first - depth[i].first) <= std::abs(rgb[j].first - depth[i].first))
-      ++j;
-    if (std::abs(rgb[j].first - depth[i].first) > o.max_dt || j == last_rgb) {
-      ++s.skipped;
-      s.warnings.push_back(InvalidData(
-          fmt::format("no unused colour image within {} s of depth time {}", o.max_dt,
-                      depth[i].first),
-          internal::Loc("depth.txt")));
-      continue;
-    }
-    pairs.emplace_back(i, j);
-    last_rgb = j;
+  std::vector<double> depth_t, rgb_t;
+  for (const auto& e : depth) depth_t.push_back(e.first);
+  for (const auto& e : rgb) rgb_t.push_back(e.first);
+  std::vector<std::size_t> unpaired;
+  const auto pairs = internal::AssociateNearest(depth_t, rgb_t, o.max_dt, &unpaired);
+  for (std::size_t i : unpaired) {
+    ++s.skipped;
+    s.warnings.push_back(InvalidData(fmt::format("no unused colour image within {} s of depth time {}",
+                                                 o.max_dt, depth[i].first),
+                                     internal::Loc("depth.txt")));
   }
   std::optional<RecordingWriter> writer;
   const double t0 = depth[pairs.empty() ? 0 : pairs.front().first].first;
@@ -386,7 +422,11 @@ Result<ImportSummary> ImportGrabber(const fs::path& in, const std::string& out,
 Result<ImportLayout> DetectLayout(const std::string& input) {
   const fs::path in(input);
   if (fs::is_regular_file(in) && EndsWith(input, ".pcd")) return ImportLayout::kPcdSequence;
-  if (!fs::is_directory(in)) return NotFound(fmt::format("{}: no such folder", input));
+  if (fs::is_regular_file(in) && EndsWith(input, ".bag")) return ImportLayout::kRosbag;
+  if (fs::is_regular_file(in))
+    return InvalidArgument(fmt::format(
+        "{}: cannot tell the layout of a single file (expected *.bag or *.pcd); use --layout", input));
+  if (!fs::is_directory(in)) return NotFound(fmt::format("{}: no such file or folder", input));
   if (fs::exists(in / "rgb.txt") && fs::exists(in / "depth.txt")) return ImportLayout::kTum;
   std::error_code ec;
   for (const auto& e : fs::recursive_directory_iterator(in, ec))
@@ -409,6 +449,7 @@ Result<ImportSummary> Import(const std::string& input, const std::string& out_di
     case ImportLayout::kTum: return ImportTum(input, out_dir, options);
     case ImportLayout::kPcdSequence: return ImportPcd(input, out_dir, options);
     case ImportLayout::kImageGrabber: return ImportGrabber(input, out_dir, options);
+    case ImportLayout::kRosbag: return internal::ImportRosbag(input, out_dir, options);
     case ImportLayout::kAuto: break;
   }
   return Internal("unreachable import layout");
