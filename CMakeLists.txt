@@ -15,6 +15,7 @@ endif()
 option(CURIO_BUILD_TESTS "Build the unit and integration tests" ON)
 option(CURIO_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(CURIO_USE_CCACHE "Use ccache when it is installed" ON)
+option(CURIO_BUILD_FUZZERS "Build the fuzz harnesses in fuzz/ (libFuzzer with clang, corpus replay otherwise)" OFF)
 set(CURIO_SANITIZERS "" CACHE STRING "Semicolon list of sanitizers (address;undefined or thread)")
 set(CURIO_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/fixtures"
     CACHE PATH "Folder with the shared real-data fixtures (rgbd/, mln/, uci/)")
@@ -44,6 +45,9 @@ if(CURIO_BUILD_TESTS)
 endif()
 if(CURIO_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(CURIO_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # format-check: clang-format in dry-run mode over every tracked C++ file.

@@ -1,0 +1,1 @@
+(B (name n) (xor (p x) (q x)))
