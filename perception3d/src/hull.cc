@@ -71,6 +71,8 @@ HullTester::HullTester(const std::vector<Eigen::Vector2f>& hull, float margin, i
   if (hull.size() < 3) return;  // InsideHull: nothing is inside.
   if (strips < 1) {
     mode_ = Mode::kExact;
+    view_.mode = 1;
+    view_.tester = this;
     return;
   }
   std::vector<HalfPlane> planes;
@@ -147,6 +149,8 @@ HullTester::HullTester(const std::vector<Eigen::Vector2f>& hull, float margin, i
     }
   }
   mode_ = Mode::kStrips;
+  view_ = HullStrips{in_lo_.data(), in_hi_.data(), out_lo_.data(), out_hi_.data(), y_lo_, y_hi_,
+                     inv_dy_, strips_ - 1, 2, this};
 }
 
 bool HullTester::Exact(const Eigen::Vector2f& q) const { return InsideHull(hull_, q, margin_); }

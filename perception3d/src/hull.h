@@ -17,6 +17,23 @@ std::vector<Eigen::Vector2f> ConvexHull(std::vector<Eigen::Vector2f> pts);
 /// Area of a simple polygon (shoelace formula).
 double PolygonArea(const std::vector<Eigen::Vector2f>& polygon);
 
+class HullTester;
+
+/// A plain view of a HullTester's strip table, cheap to copy into a hot loop's locals (the
+/// compiler keeps it in registers; members reached through a pointer would be reloaded after
+/// every byte-mask store).
+struct HullStrips {
+  const float* in_lo = nullptr;
+  const float* in_hi = nullptr;
+  const float* out_lo = nullptr;
+  const float* out_hi = nullptr;
+  float y_lo = 0, y_hi = 0, inv_dy = 0;
+  int last = 0;               // strips - 1.
+  int mode = 0;               // 0: nothing inside, 1: exact test only, 2: strips.
+  const HullTester* tester = nullptr;
+  inline bool Inside(const Eigen::Vector2f& q) const;
+};
+
 /// Point-in-hull test equivalent to InsideHull(hull, q, margin) (plane.h) at O(1) per query for
 /// almost every point. The grown (or shrunk) hull is the intersection of the edge half-planes
 /// shifted by `margin`; it is computed explicitly by clipping, cut into horizontal strips, and each
@@ -27,18 +44,14 @@ double PolygonArea(const std::vector<Eigen::Vector2f>& polygon);
 class HullTester {
  public:
   HullTester(const std::vector<Eigen::Vector2f>& hull, float margin, int strips = 512);
-  bool Inside(const Eigen::Vector2f& q) const {
-    if (mode_ != Mode::kStrips) return mode_ == Mode::kExact && Exact(q);
-    if (!(q.y() >= y_lo_ && q.y() < y_hi_) || !std::isfinite(q.x())) return false;  // NaN: outside.
-    const auto s = static_cast<std::size_t>(
-        std::min(strips_ - 1, static_cast<int>((q.y() - y_lo_) * inv_dy_)));
-    if (q.x() >= in_lo_[s] && q.x() <= in_hi_[s]) return true;
-    if (q.x() < out_lo_[s] || q.x() > out_hi_[s]) return false;
-    return Exact(q);
-  }
+  HullTester(const HullTester&) = delete;  // the view points into this object.
+  HullTester& operator=(const HullTester&) = delete;
+  bool Inside(const Eigen::Vector2f& q) const { return view_.Inside(q); }
+  const HullStrips& view() const { return view_; }
+  /// InsideHull(hull, q, margin).
+  bool Exact(const Eigen::Vector2f& q) const;
 
  private:
-  bool Exact(const Eigen::Vector2f& q) const;
   std::vector<Eigen::Vector2f> hull_;
   float margin_ = 0;
   enum class Mode { kOutside, kExact, kStrips };
@@ -46,6 +59,16 @@ class HullTester {
   float y_lo_ = 0, y_hi_ = 0, inv_dy_ = 0;
   int strips_ = 0;
   std::vector<float> in_lo_, in_hi_, out_lo_, out_hi_;  // per strip.
+  HullStrips view_;
 };
+
+inline bool HullStrips::Inside(const Eigen::Vector2f& q) const {
+  if (mode != 2) return mode == 1 && tester->Exact(q);
+  if (!(q.y() >= y_lo && q.y() < y_hi) || !std::isfinite(q.x())) return false;  // NaN: outside.
+  const auto s = static_cast<std::size_t>(std::min(last, static_cast<int>((q.y() - y_lo) * inv_dy)));
+  if (q.x() >= in_lo[s] && q.x() <= in_hi[s]) return true;
+  if (q.x() < out_lo[s] || q.x() > out_hi[s]) return false;
+  return tester->Exact(q);
+}
 
 }  // namespace curio::perception3d::internal

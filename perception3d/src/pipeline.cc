@@ -40,27 +40,23 @@ Result<AttentionResult> Attend(const AttentionOptions& o, const OrganizedCloud& 
     const Plane& g = st.result.planes[static_cast<std::size_t>(*guess)];
     test.emplace(o.soi, o.plane, g);
     const internal::HullTester table_hull(g.hull, kTableHullMarginM);
-    const PlaneFrame& frame = test->frame();
-    const Eigen::Vector3f ax = frame.rotation.row(0).transpose(), ay = frame.rotation.row(1).transpose();
-    const Eigen::Vector3f origin = frame.origin;
     cand.assign(cloud.size(), 0);
     table.assign(cloud.size(), 0);
-    std::uint8_t* cand_p = cand.data();
-    std::uint8_t* table_p = table.data();
-    const internal::CandidateTest& is_candidate = *test;
-    const int support_label = *guess;
+    // Everything the hook reads is a copied plain value or pointer, kept in registers.
     totals = internal::ClassifyPixels(
-        o.plane, cloud, st, [&](std::size_t i, int x, int y, const Eigen::Vector3f& p, int label) {
+        o.plane, cloud, st,
+        [c = test->params(), t = table_hull.view(), pts, w, h, cand_p = cand.data(), table_p = table.data(),
+         support_label = *guess](std::size_t i, int x, int y, const Eigen::Vector3f& p, int label) {
           if (label == support_label) {  // an inlier is never a candidate (it is below the band).
-            const Eigen::Vector3f q = p - origin;
-            if (table_hull.Inside({ax.dot(q), ay.dot(q)})) table_p[i] = 1;
+            const Eigen::Vector3f q = p - c.origin;
+            if (t.Inside({c.ax.dot(q), c.ay.dot(q)})) table_p[i] = 1;
             return;
           }
-          if (is_candidate(pts, w, h, x, y, i, p, is_candidate.Height(p))) {
-            cand_p[i] = 1;
-            cand_pixels.push_back(static_cast<int>(i));
-          }
+          if (c(pts, w, h, x, y, i, p, c.Height(p))) cand_p[i] = 1;
         });
+    // Candidates in raster order.
+    for (std::size_t i = 0; i < cand.size(); ++i)
+      if (cand[i]) cand_pixels.push_back(static_cast<int>(i));
   } else {
     totals = internal::ClassifyPixels(o.plane, cloud, st, [](std::size_t, int, int, const Eigen::Vector3f&, int) {});
   }

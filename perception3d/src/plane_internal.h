@@ -40,7 +40,7 @@ Result<SampleStage> FitPlanesOnSample(const PlaneFitOptions& o, const OrganizedC
 /// for every pixel in range, in raster order, label being the plane index or -1.
 template <typename OnPixel>
 PassTotals ClassifyPixels(const PlaneFitOptions& o, const OrganizedCloud& cloud, SampleStage& st,
-                          OnPixel&& on_pixel) {
+                          const OnPixel& on_pixel) {
   constexpr std::size_t kMaxPlanes = 64;  // PlaneFitOptions::max_planes <= 64.
   PlaneFitResult& r = st.result;
   const std::size_t np = r.planes.size();
@@ -55,6 +55,7 @@ PassTotals ClassifyPixels(const PlaneFitOptions& o, const OrganizedCloud& cloud,
   const float max_z = static_cast<float>(o.max_range_m);
   const float t0 = static_cast<float>(o.inlier_t0_m), tk = static_cast<float>(o.inlier_k_per_m);
   const int w = cloud.width, h = cloud.height;
+  const OnPixel hook = on_pixel;  // a local copy: its captures stay in registers.
   std::size_t valid = 0;
   for (int y = 0; y < h; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
@@ -76,7 +77,7 @@ PassTotals ClassifyPixels(const PlaneFitOptions& o, const OrganizedCloud& cloud,
         break;
       }
       labels[i] = static_cast<std::int8_t>(label);
-      on_pixel(i, x, y, p, label);
+      hook(i, x, y, p, label);
     }
   }
   PassTotals t;

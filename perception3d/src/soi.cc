@@ -108,7 +108,8 @@ Result<std::vector<Soi>> ExtractSois(const SoiOptions& o, const PlaneFitOptions&
   CURIO_RETURN_IF_ERROR(po.Validate());
   CURIO_RETURN_IF_ERROR(RequireOrganized(cloud, "cloud"));
   const int w = cloud.width, h = cloud.height;
-  const internal::CandidateTest test(o, po, support);
+  const internal::CandidateTest owner(o, po, support);
+  const internal::CandidateParams test = owner.params();
   const float max_z = static_cast<float>(po.max_range_m);
   const Eigen::Vector3f* pts = cloud.points.data();
   std::vector<std::uint8_t> cand(cloud.size(), 0);
@@ -124,7 +125,7 @@ Result<std::vector<Soi>> ExtractSois(const SoiOptions& o, const PlaneFitOptions&
       cand_pixels.push_back(static_cast<int>(i));
     }
   }
-  return internal::ClusterCandidates(o, cloud, test.frame(), cand, cand_pixels);
+  return internal::ClusterCandidates(o, cloud, owner.frame(), cand, cand_pixels);
 }
 
 namespace internal {
@@ -166,6 +167,7 @@ std::vector<Soi> ClusterCandidates(const SoiOptions& o, const OrganizedCloud& cl
     for (int j : nb) {
       if (j < 0 || !cand[static_cast<std::size_t>(j)]) continue;
       if (!((pts[static_cast<std::size_t>(j)] - p).squaredNorm() < t2)) continue;
+      if (label[static_cast<std::size_t>(j)] == mine) continue;  // already joined (common case).
       const int r = find(label[static_cast<std::size_t>(j)]);
       if (mine < 0) {
         mine = r;

@@ -18,45 +18,55 @@ namespace curio::perception3d::internal {
 
 /// A pixel is a SOI candidate when it lies in the height band above the support, is not a flying
 /// pixel (no depth jump beyond t0 + k z^2 to a 4-neighbour) and projects inside the support's
-/// hull (grown by hull_margin_m).
-class CandidateTest {
- public:
-  CandidateTest(const SoiOptions& o, const PlaneFitOptions& po, const Plane& support)
-      : frame_(MakePlaneFrame(support)),
-        hull_(support.hull, static_cast<float>(o.hull_margin_m)),
-        normal_(support.normal),
-        d_(support.d),
-        band0_(static_cast<float>(po.inlier_t0_m + o.min_height_m)),
-        band_k_(static_cast<float>(po.inlier_k_per_m)),
-        max_h_(static_cast<float>(o.max_height_m)),
-        fly0_(static_cast<float>(o.flying_t0_m)),
-        fly_k_(static_cast<float>(o.flying_k_per_m)),
-        ax_(frame_.rotation.row(0).transpose()),
-        ay_(frame_.rotation.row(1).transpose()) {}
+/// hull (grown by hull_margin_m). Plain values, to be copied into a hot loop.
+struct CandidateParams {
+  Eigen::Vector3f normal, ax, ay, origin;
+  float d, band0, band_k, max_h, fly0, fly_k;
+  HullStrips hull;
 
-  float Height(const Eigen::Vector3f& p) const { return normal_.dot(p) + d_; }
+  float Height(const Eigen::Vector3f& p) const { return normal.dot(p) + d; }
   /// Pixel i = (x, y) of a w x h grid `pts` with point p (0 < z < max range) and height ht.
   bool operator()(const Eigen::Vector3f* pts, int w, int h, int x, int y, std::size_t i,
                   const Eigen::Vector3f& p, float ht) const {
     const float z = p.z();
-    if (ht < band0_ + band_k_ * z * z || ht > max_h_) return false;
-    const float t = fly0_ + fly_k_ * z * z;
+    if (ht < band0 + band_k * z * z || ht > max_h) return false;
+    const float t = fly0 + fly_k * z * z;
     const auto sw = static_cast<std::size_t>(w);
     // A NaN neighbour compares false: holes do not make a pixel flying.
     if ((x > 0 && std::abs(pts[i - 1].z() - z) > t) || (x + 1 < w && std::abs(pts[i + 1].z() - z) > t) ||
         (y > 0 && std::abs(pts[i - sw].z() - z) > t) || (y + 1 < h && std::abs(pts[i + sw].z() - z) > t))
       return false;
-    const Eigen::Vector3f r = p - frame_.origin;
-    return hull_.Inside({ax_.dot(r), ay_.dot(r)});
+    const Eigen::Vector3f r = p - origin;
+    return hull.Inside({ax.dot(r), ay.dot(r)});
   }
+};
+
+/// Owns the hull table behind CandidateParams.
+class CandidateTest {
+ public:
+  CandidateTest(const SoiOptions& o, const PlaneFitOptions& po, const Plane& support)
+      : frame_(MakePlaneFrame(support)), hull_(support.hull, static_cast<float>(o.hull_margin_m)) {
+    params_.normal = support.normal;
+    params_.d = support.d;
+    params_.ax = frame_.rotation.row(0).transpose();
+    params_.ay = frame_.rotation.row(1).transpose();
+    params_.origin = frame_.origin;
+    params_.band0 = static_cast<float>(po.inlier_t0_m + o.min_height_m);
+    params_.band_k = static_cast<float>(po.inlier_k_per_m);
+    params_.max_h = static_cast<float>(o.max_height_m);
+    params_.fly0 = static_cast<float>(o.flying_t0_m);
+    params_.fly_k = static_cast<float>(o.flying_k_per_m);
+    params_.hull = hull_.view();
+  }
+  CandidateTest(const CandidateTest&) = delete;
+  CandidateTest& operator=(const CandidateTest&) = delete;
+  const CandidateParams& params() const { return params_; }
   const PlaneFrame& frame() const { return frame_; }
 
  private:
   PlaneFrame frame_;
   HullTester hull_;
-  Eigen::Vector3f normal_;
-  float d_, band0_, band_k_, max_h_, fly0_, fly_k_;
-  Eigen::Vector3f ax_, ay_;
+  CandidateParams params_{};
 };
 
 /// Clusters candidate pixels (`cand` per pixel, `cand_pixels` ascending) into SOIs: union-find
