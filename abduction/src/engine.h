@@ -285,6 +285,7 @@ class State {
   // Least cost of a literal created by a fixed-cost antecedent, or below one, that the open goals
   // can still reach.
   mutable std::vector<double> scratch_fixed_;
+  mutable std::vector<std::uint64_t> scratch_rule_set_;
   mutable std::vector<int> scratch_leaf_;
   mutable std::vector<std::pair<int, double>> scratch_buckets_;
   mutable std::vector<int> by_pred_start_, by_pred_items_;  // goals grouped by predicate (CSR)

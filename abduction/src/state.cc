@@ -393,26 +393,23 @@ double State::LowerBound() const {
   // Fixed-cost antecedents of rules the open goals can still use: a literal created at fixed
   // cost F, and everything below it, costs at least F times the weights on the way.
   scratch_fixed_.assign(pc, inf);
-  for (std::size_t fk = 0; fk < c_.t().fixed.size(); ++fk) {
-    const RuleTables::FixedAnte& fa = c_.t().fixed[fk];
-    const int target = c_.t().fixed_rule[fk];
-    bool reachable = false;
+  if (!c_.t().fixed.empty()) {
+    // The rules the open goals can still use: those whose head fits a goal, and below them.
+    scratch_rule_set_.assign(U(c_.t().rule_words), 0);
     for (int j : agenda_) {
       const Goal& g = goals_[U(j)];
       const int r = g.mode == Mode::kAssume ? c_.max_depth - g.depth : 0;
-      if (r < 1 || !bit(c_.t().reach[U(g.pred * d1 + r - 1)], fa.head)) continue;
-      // A rule of g's predicate whose head fits g and that leads to the fixed antecedent's rule.
+      if (r < 1) continue;
       for (int ri : c_.rules_by_pred[U(g.pred)]) {
         if (!HeadFits(g, c_.rules[U(ri)].head)) continue;
         const auto& set = c_.t().rule_reach[U(ri * d1 + r - 1)];
-        if ((set[U(target / 64)] >> (target % 64)) & 1U) {
-          reachable = true;
-          break;
-        }
+        for (std::size_t k = 0; k < set.size(); ++k) scratch_rule_set_[k] |= set[k];
       }
-      if (reachable) break;
     }
-    if (!reachable) continue;
+  }
+  for (std::size_t fk = 0; fk < c_.t().fixed.size(); ++fk) {
+    const RuleTables::FixedAnte& fa = c_.t().fixed[fk];
+    if (!bit(scratch_rule_set_, c_.t().fixed_rule[fk])) continue;
     scratch_fixed_[U(fa.pred)] = std::min(scratch_fixed_[U(fa.pred)], fa.cost);
     if (c_.max_depth >= 2) {
       const double* row = c_.t().mm.data() + U(fa.pred * d1 + c_.max_depth) * pc;
