@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "curio/session/world.h"
 
@@ -183,16 +184,31 @@ inline std::uint32_t Hash(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
   return h;
 }
 
-/// Bilinear value noise in [-1, 1] on a lattice of `cells` per unit.
+/// The lattice values of the value noise: 1024 x 1024 uniform values in [-1, 1] from the hash,
+/// computed once (a table lookup per lattice corner instead of a hash: the noise was a third of
+/// the render time). The lattice wraps every 1024 cells (17 m at the table's finest 60 cells/m).
+const std::vector<float>& Lattice() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(1024u * 1024u);
+    for (std::uint32_t y = 0; y < 1024; ++y)
+      for (std::uint32_t x = 0; x < 1024; ++x)
+        t[y * 1024u + x] = static_cast<float>(static_cast<double>(Hash(x, y, 0x5eedu) & 0xFFFF) / 32767.5 - 1.0);
+    return t;
+  }();
+  return table;
+}
+
+/// Bilinear value noise in [-1, 1]; `seed` shifts the lattice so that textures differ.
 double ValueNoise(double x, double y, std::uint32_t seed) {
   const double fx = std::floor(x), fy = std::floor(y);
-  const auto ix = static_cast<std::uint32_t>(static_cast<std::int64_t>(fx) & 0xFFFF);
-  const auto iy = static_cast<std::uint32_t>(static_cast<std::int64_t>(fy) & 0xFFFF);
+  const std::uint32_t sx = Hash(seed, 1u, 2u), sy = Hash(seed, 3u, 4u);
+  const auto ix = (static_cast<std::uint32_t>(static_cast<std::int64_t>(fx)) + sx) & 1023u;
+  const auto iy = (static_cast<std::uint32_t>(static_cast<std::int64_t>(fy)) + sy) & 1023u;
+  const std::uint32_t ix1 = (ix + 1) & 1023u, iy1 = (iy + 1) & 1023u;
   const double tx = x - fx, ty = y - fy;
-  auto v = [&](std::uint32_t a, std::uint32_t b) {
-    return static_cast<double>(Hash(a, b, seed) & 0xFFFF) / 32767.5 - 1.0;
-  };
-  const double a = v(ix, iy), b = v(ix + 1, iy), c = v(ix, iy + 1), d = v(ix + 1, iy + 1);
+  const float* t = Lattice().data();
+  const double a = t[iy * 1024u + ix], b = t[iy * 1024u + ix1], c = t[iy1 * 1024u + ix],
+               d = t[iy1 * 1024u + ix1];
   return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + d * tx) * ty;
 }
 
@@ -228,7 +244,8 @@ Eigen::Vector3d TableAlbedo(const Eigen::Vector3d& p) {
 
 }  // namespace
 
-Renderer::Renderer(SensorModel sensor) : sensor_(sensor), normals_(1u << 16) {
+Renderer::Renderer(SensorModel sensor, int threads)
+    : sensor_(sensor), threads_(threads), normals_(1u << 16) {
   Rng table(0x6e6f697365ULL);  // fixed: the table is part of the sensor model, not of a run
   for (auto& v : normals_) v = static_cast<float>(table.Normal());
 }
@@ -289,11 +306,25 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
     }
     objs.push_back(p);
   }
-  std::vector<std::array<int, 4>> boxes(objs.size(), {W, H, -1, -1});
-
   const Table& table = scene.table;
+  // Rows are independent in both passes, so they are split into contiguous chunks rendered by
+  // threads; counters are per chunk and summed in chunk order, and the sensor noise is a hash of
+  // (frame seed, pixel) rather than a sequential stream, so the frame does not depend on the
+  // number of threads.
+  struct Chunk {
+    std::vector<std::array<int, 4>> boxes;
+    std::vector<int> visible, projected;
+  };
+  const int threads = std::clamp(threads_, 1, 16);
+  std::vector<Chunk> chunks(static_cast<std::size_t>(threads));
+  for (auto& c : chunks) {
+    c.boxes.assign(objs.size(), {W, H, -1, -1});
+    c.visible.assign(objs.size(), 0);
+    c.projected.assign(objs.size(), 0);
+  }
+  auto geometry = [&](int v_begin, int v_end, Chunk& chunk) {
   std::vector<int> row_objs;
-  for (int v = 0; v < H; ++v) {
+  for (int v = v_begin; v < v_end; ++v) {
     row_objs.clear();
     for (int k = 0; k < static_cast<int>(objs.size()); ++k)
       if (v >= objs[static_cast<std::size_t>(k)].y0 && v <= objs[static_cast<std::size_t>(k)].y1)
@@ -310,7 +341,7 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
         if (u < p.x0 || u > p.x1) continue;
         Hit h;
         if (IntersectObject(p, C, dir, 1e-6, &h)) {
-          ++out.objects[static_cast<std::size_t>(k)].projected_pixels;
+          ++chunk.projected[static_cast<std::size_t>(k)];
           if (h.t < best.t) {
             best = h;
             best_obj = k;
@@ -324,10 +355,10 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
         a = ObjectAlbedo(*p.model, static_cast<std::uint32_t>(scene.objects[static_cast<std::size_t>(best_obj)].model), best);
         normal = best.normal;
         out.labels[i] = static_cast<std::uint8_t>(best_obj + 1);
-        auto& b = boxes[static_cast<std::size_t>(best_obj)];
+        auto& b = chunk.boxes[static_cast<std::size_t>(best_obj)];
         b[0] = std::min(b[0], u), b[1] = std::min(b[1], v), b[2] = std::max(b[2], u),
         b[3] = std::max(b[3], v);
-        ++out.objects[static_cast<std::size_t>(best_obj)].visible_pixels;
+        ++chunk.visible[static_cast<std::size_t>(best_obj)];
       } else if (dir.z() < 0.0) {
         double t = -C.z() / dir.z();
         Eigen::Vector3d pt = C + t * dir;
@@ -362,7 +393,26 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
       }
     }
   }
+  };
+  auto parallel_rows = [&](const auto& fn) {
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t)
+      pool.emplace_back([&, t] { fn(H * t / threads, H * (t + 1) / threads, chunks[static_cast<std::size_t>(t)]); });
+    fn(0, H / threads, chunks[0]);
+    for (auto& th : pool) th.join();
+  };
+  parallel_rows(geometry);
 
+  std::vector<std::array<int, 4>> boxes(objs.size(), {W, H, -1, -1});
+  for (const Chunk& c : chunks)
+    for (std::size_t k = 0; k < objs.size(); ++k) {
+      out.objects[k].visible_pixels += c.visible[k];
+      out.objects[k].projected_pixels += c.projected[k];
+      boxes[k][0] = std::min(boxes[k][0], c.boxes[k][0]);
+      boxes[k][1] = std::min(boxes[k][1], c.boxes[k][1]);
+      boxes[k][2] = std::max(boxes[k][2], c.boxes[k][2]);
+      boxes[k][3] = std::max(boxes[k][3], c.boxes[k][3]);
+    }
   for (std::size_t k = 0; k < objs.size(); ++k) {
     RenderedObject& ro = out.objects[k];
     if (ro.visible_pixels > 0) {
@@ -375,11 +425,15 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
   const double fb = sensor_.disparity_focal * sensor_.baseline;
   const double q = sensor_.disparity_subpixel;
   const float* normal_table = normals_.data();
-  for (int v = 0; v < H; ++v) {
+  const std::uint64_t frame_seed = ideal ? 0 : rng.Next();
+  auto sensor = [&](int v_begin, int v_end, Chunk&) {
+  for (int v = v_begin; v < v_end; ++v) {
     for (int u = 0; u < W; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) +
                             static_cast<std::size_t>(u);
-      const std::uint64_t bits = ideal ? 0 : rng.Next();
+      // 64 random bits per pixel: SplitMix64 of (frame seed, pixel) — four 16-bit normal draws.
+      std::uint64_t state = frame_seed ^ (0x9E3779B97F4A7C15ULL * (i + 1));
+      const std::uint64_t bits = ideal ? 0 : SplitMix64(state);
       auto gauss = [&](int slot) {
         return static_cast<double>(normal_table[(bits >> (16 * slot)) & 0xFFFF]);
       };
@@ -389,7 +443,7 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
       for (int c = 0; c < 3; ++c) {
         double val = z[i] == 0.0 ? 0.0 : lin[c];
         if (!ideal) val += sensor_.brightness + sensor_.colour_noise * gauss(c);
-        ch[c] = std::clamp(std::round(val), 0.0, 255.0);
+        ch[c] = std::floor(std::clamp(val, 0.0, 255.0) + 0.5);  // round half up, >= 0
       }
       out.color.pixels[i] = {static_cast<std::uint8_t>(ch[0]), static_cast<std::uint8_t>(ch[1]),
                              static_cast<std::uint8_t>(ch[2])};
@@ -406,19 +460,21 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
                                        static_cast<std::size_t>(uu)]);
           if (zn > 0.0 && zi - zn > sensor_.edge_jump * zi) edge = true;
         }
-        if (edge && rng.Uniform() < sensor_.edge_dropout) continue;
+        if (edge && static_cast<double>(SplitMix64(state) >> 11) * 0x1.0p-53 < sensor_.edge_dropout) continue;
         // Axial noise sigma(z) = a + b (z - 0.4)^2 (Nguyen et al. 2012).
         const double sigma = sensor_.noise_a + sensor_.noise_b * (zi - 0.4) * (zi - 0.4);
         zi += sigma * gauss(3);
         // Disparity quantisation: d = f b / z in 1/q pixel steps (Khoshelham & Elberink 2012).
-        const double disp = std::round(q * fb / zi) / q;
+        const double disp = std::floor(q * fb / zi + 0.5) / q;  // positive: round half up
         if (disp <= 0.0) continue;
         zi = fb / disp;
       }
       if (zi < sensor_.min_range || zi > sensor_.max_range) continue;
-      out.depth.raw[i] = static_cast<std::uint16_t>(std::lround(zi * 1000.0));
+      out.depth.raw[i] = static_cast<std::uint16_t>(zi * 1000.0 + 0.5);  // zi > 0: round
     }
   }
+  };
+  parallel_rows(sensor);
   return out;
 }
 

@@ -136,6 +136,34 @@ TEST(Renderer, DeterministicForOneSeed) {
   EXPECT_NE(fa.color, fc.color);
 }
 
+TEST(Renderer, FrameDoesNotDependOnTheNumberOfThreads) {
+  Scene s;
+  PlacedObject o;
+  o.id = "o1";
+  o.model = *FindModel("mug");
+  o.xy = {0.7, 0.05};
+  s.objects.push_back(o);
+  o.id = "o2";
+  o.model = *FindModel("tea box");
+  o.xy = {0.8, -0.1};
+  s.objects.push_back(o);
+  Camera cam;
+  cam.view = cam.LookAt({0.75, 0.0, 0.05});
+  Rng a(5), b(5);
+  const RenderedFrame one = Renderer({}, 1).Render(s, cam, a);
+  const RenderedFrame three = Renderer({}, 3).Render(s, cam, b);
+  EXPECT_EQ(one.depth.raw, three.depth.raw);
+  EXPECT_EQ(one.color.pixels, three.color.pixels);
+  EXPECT_EQ(one.labels, three.labels);
+  ASSERT_EQ(one.objects.size(), three.objects.size());
+  for (std::size_t k = 0; k < one.objects.size(); ++k) {
+    EXPECT_EQ(one.objects[k].visible_pixels, three.objects[k].visible_pixels);
+    EXPECT_EQ(one.objects[k].projected_pixels, three.objects[k].projected_pixels);
+    EXPECT_EQ(one.objects[k].box, three.objects[k].box);
+  }
+  EXPECT_GT(one.objects[0].visible_pixels, 0);
+}
+
 TEST(Renderer, BrightnessShiftIsPPrimeEqualsAPlusP) {
   SensorModel base;
   SensorModel bright = base;

@@ -139,7 +139,8 @@ struct RenderedFrame {
 /// Ray-casting renderer. Deterministic: one (scene, camera, sensor, rng) gives one frame.
 class Renderer {
  public:
-  explicit Renderer(SensorModel sensor = {});
+  /// `threads` rows-in-parallel workers (>= 1; the frame does not depend on it).
+  explicit Renderer(SensorModel sensor = {}, int threads = 2);
   const SensorModel& sensor() const { return sensor_; }
   /// Renders `scene` through `camera`; `rng` drives the sensor noise. `ideal` skips all noise.
   RenderedFrame Render(const Scene& scene, const Camera& camera, Rng& rng,
@@ -147,6 +148,7 @@ class Renderer {
 
  private:
   SensorModel sensor_;
+  int threads_ = 2;
   std::vector<float> normals_;  // a table of standard normal draws, indexed by random bits
 };
 
