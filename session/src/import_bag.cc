@@ -67,8 +67,7 @@ struct Cursor {
   int index = -1;
   Location Where() const {
     Location l = Loc(file);
-    if (!topic.empty())
-      l.field = index >= 0 ? fmt::format("{} message {}", topic, index) : topic;
+    if (!topic.empty()) l.field = index >= 0 ? fmt::format("{} message {}", topic, index) : topic;
     return l;
   }
 };
@@ -92,13 +91,14 @@ std::size_t BytesPerPixel(const std::string& e) {
 }
 
 /// Checks one image message of a depth or colour topic: encoding, sizes, data length.
-Status CheckImage(const rosbag_io::Image& m, Kind kind, const Cursor& at, int first_w,
-                  int first_h) {
+Status CheckImage(
+    const rosbag_io::Image& m, Kind kind, const Cursor& at, int first_w, int first_h) {
   const bool depth = kind == Kind::kDepth;
   if (depth ? !IsDepthEncoding(m.encoding) : !IsColorEncoding(m.encoding))
     return Unsupported(
         fmt::format("encoding \"{}\" is not a supported {} encoding ({})",
-                    text::Printable(m.encoding), KindName(kind),
+                    text::Printable(m.encoding),
+                    KindName(kind),
                     depth ? "16UC1 in mm, 32FC1 in metres" : "rgb8, bgr8, rgba8, bgra8"),
         at.Where());
   if (m.width == 0 || m.height == 0 || m.width > 16384 || m.height > 16384)
@@ -106,17 +106,25 @@ Status CheckImage(const rosbag_io::Image& m, Kind kind, const Cursor& at, int fi
                        at.Where());
   const std::size_t row = static_cast<std::size_t>(m.width) * BytesPerPixel(m.encoding);
   if (m.step < row)
-    return InvalidData(fmt::format("step {} is less than width {} x {} bytes", m.step, m.width,
-                                   BytesPerPixel(m.encoding)),
-                       at.Where());
+    return InvalidData(
+        fmt::format(
+            "step {} is less than width {} x {} bytes", m.step, m.width, BytesPerPixel(m.encoding)),
+        at.Where());
   const std::size_t need = static_cast<std::size_t>(m.step) * m.height;
   if (m.data.size() < need)
-    return InvalidData(fmt::format("data has {} bytes; step {} x height {} needs {}", m.data.size(),
-                                   m.step, m.height, need),
+    return InvalidData(fmt::format("data has {} bytes; step {} x height {} needs {}",
+                                   m.data.size(),
+                                   m.step,
+                                   m.height,
+                                   need),
                        at.Where());
-  if (first_w > 0 && (static_cast<int>(m.width) != first_w || static_cast<int>(m.height) != first_h))
+  if (first_w > 0 &&
+      (static_cast<int>(m.width) != first_w || static_cast<int>(m.height) != first_h))
     return InvalidData(fmt::format("size {}x{} differs from the topic's first message's {}x{}",
-                                   m.width, m.height, first_w, first_h),
+                                   m.width,
+                                   m.height,
+                                   first_w,
+                                   first_h),
                        at.Where());
   return Status::Ok();
 }
@@ -146,8 +154,10 @@ perception3d::DepthImage ToDepth(const rosbag_io::Image& m, std::int64_t* droppe
       } else {
         const float f = ReadScalar<float>(row + 4 * static_cast<std::size_t>(x), be);
         const double mm = std::round(static_cast<double>(f) * 1000.0);
-        if (std::isfinite(mm) && mm >= 1.0 && mm <= 65535.0) v = static_cast<std::uint16_t>(mm);
-        else if (!(std::isnan(f) || f == 0.0f)) ++*dropped;
+        if (std::isfinite(mm) && mm >= 1.0 && mm <= 65535.0)
+          v = static_cast<std::uint16_t>(mm);
+        else if (!(std::isnan(f) || f == 0.0f))
+          ++*dropped;
       }
       d.raw[d.Index(x, y)] = v;
     }
@@ -164,7 +174,8 @@ perception3d::ColorImage ToColor(const rosbag_io::Image& m) {
     const std::uint8_t* row = m.data.data() + static_cast<std::size_t>(y) * m.step;
     for (int x = 0; x < w; ++x) {
       const std::uint8_t* p = row + bpp * static_cast<std::size_t>(x);
-      c.at(x, y) = bgr ? perception3d::Rgb8{p[2], p[1], p[0]} : perception3d::Rgb8{p[0], p[1], p[2]};
+      c.at(x, y) =
+          bgr ? perception3d::Rgb8{p[2], p[1], p[0]} : perception3d::Rgb8{p[0], p[1], p[2]};
     }
   }
   return c;
@@ -175,11 +186,16 @@ bool ValidUtf8(const std::string& s) {
   while (i < s.size()) {
     const auto c = static_cast<unsigned char>(s[i]);
     std::size_t n = 0;
-    if (c < 0x80) n = 0;
-    else if ((c >> 5) == 0x6) n = 1;
-    else if ((c >> 4) == 0xE) n = 2;
-    else if ((c >> 3) == 0x1E) n = 3;
-    else return false;
+    if (c < 0x80)
+      n = 0;
+    else if ((c >> 5) == 0x6)
+      n = 1;
+    else if ((c >> 4) == 0xE)
+      n = 2;
+    else if ((c >> 3) == 0x1E)
+      n = 3;
+    else
+      return false;
     if (i + n >= s.size()) return false;
     for (std::size_t k = 1; k <= n; ++k)
       if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return false;
@@ -225,7 +241,10 @@ class BagImporter {
     if (depth.empty() || color.empty())
       return InvalidData(fmt::format("the depth topic {} has {} messages and the colour topic "
                                      "{} {}; both need at least one",
-                                     depth_topic, depth.size(), color_topic, color.size()),
+                                     depth_topic,
+                                     depth.size(),
+                                     color_topic,
+                                     color.size()),
                          Loc(at_.file));
     depth = Increasing(std::move(depth), depth_topic);
     color = Increasing(std::move(color), color_topic);
@@ -236,11 +255,15 @@ class BagImporter {
     const auto pairs = AssociateNearest(dt, ct, o_.max_dt, &unpaired);
     for (std::size_t i : unpaired)
       Skip(InvalidData(fmt::format("no unused colour image ({}) within {} s of depth stamp {:.6f}",
-                                   color_topic, o_.max_dt, depth[i].stamp),
+                                   color_topic,
+                                   o_.max_dt,
+                                   depth[i].stamp),
                        Cursor{at_.file, depth_topic, depth[i].index}.Where()));
     if (pairs.empty())
       return InvalidData(fmt::format("no depth image of {} has a colour image of {} within {} s",
-                                     depth_topic, color_topic, o_.max_dt),
+                                     depth_topic,
+                                     color_topic,
+                                     o_.max_dt),
                          Loc(at_.file));
 
     const Entry& first = depth[pairs.front().first];
@@ -250,8 +273,10 @@ class BagImporter {
     std::int64_t dropped = 0;
     rosbag_io::Image dm, cm;
     for (std::size_t n = 0; n < pairs.size(); ++n) {
-      if (!ReportProgress(o_.progress, static_cast<std::int64_t>(n),
-                          static_cast<std::int64_t>(pairs.size()), "import"))
+      if (!ReportProgress(o_.progress,
+                          static_cast<std::int64_t>(n),
+                          static_cast<std::int64_t>(pairs.size()),
+                          "import"))
         return Cancelled("import interrupted");
       const Entry& de = depth[pairs[n].first];
       const Entry& ce = color[pairs[n].second];
@@ -260,10 +285,15 @@ class BagImporter {
       if (dm.width != cm.width || dm.height != cm.height)
         return InvalidData(fmt::format("depth image {}x{} does not match its colour image {}x{} "
                                        "({} message {}); the depth must be registered to colour",
-                                       dm.width, dm.height, cm.width, cm.height, color_topic,
+                                       dm.width,
+                                       dm.height,
+                                       cm.width,
+                                       cm.height,
+                                       color_topic,
                                        ce.index),
                            at_.Where());
-      const Status added = writer.AddFrame(de.stamp - first.stamp, ToColor(cm), ToDepth(dm, &dropped));
+      const Status added =
+          writer.AddFrame(de.stamp - first.stamp, ToColor(cm), ToDepth(dm, &dropped));
       if (!added.ok()) return added.WithLocation(at_.Where());
       if (Enough(o_, writer)) break;
     }
@@ -337,7 +367,10 @@ class BagImporter {
   std::string TopicList() const {
     std::string s;
     for (const auto& [name, t] : topics_)
-      s += fmt::format("{}{} ({}{})", s.empty() ? "" : ", ", name, t.type,
+      s += fmt::format("{}{} ({}{})",
+                       s.empty() ? "" : ", ",
+                       name,
+                       t.type,
                        t.encoding.empty() ? "" : " " + t.encoding);
     return s.empty() ? "none" : s;
   }
@@ -345,16 +378,17 @@ class BagImporter {
   /// The topic to read for `k`: `wanted` when the bag has it, else the only topic of that kind;
   /// "" for an optional kind with no topic.
   Result<std::string> Choose(Kind k, const std::string& wanted) {
-    const char* expected =
-        k == Kind::kInfo ? kCameraInfoType : k == Kind::kSpeech ? kStringType : kImageType;
+    const char* expected = k == Kind::kInfo     ? kCameraInfoType
+                           : k == Kind::kSpeech ? kStringType
+                                                : kImageType;
     const bool required = k == Kind::kDepth || k == Kind::kColor;
     if (!wanted.empty()) {
       auto it = topics_.find(wanted);
       if (it != topics_.end()) {
         if (it->second.type != expected)
-          return InvalidArgument(fmt::format("{} topic is a {}, expected {}", KindName(k),
-                                             it->second.type, expected),
-                                 Cursor{at_.file, wanted, -1}.Where());
+          return InvalidArgument(
+              fmt::format("{} topic is a {}, expected {}", KindName(k), it->second.type, expected),
+              Cursor{at_.file, wanted, -1}.Where());
         return wanted;  // its encoding is checked message by message
       }
     }
@@ -362,10 +396,13 @@ class BagImporter {
     for (const auto& [name, t] : topics_)
       if (Fits(k, t)) fit.push_back(name);
     if (fit.size() == 1) {
-      summary_.warnings.push_back(InvalidData(
-          fmt::format("{} topic \"{}\" is not in the bag; using {}, its only {} topic",
-                      KindName(k), wanted, fit.front(), KindName(k)),
-          Loc(at_.file)));
+      summary_.warnings.push_back(
+          InvalidData(fmt::format("{} topic \"{}\" is not in the bag; using {}, its only {} topic",
+                                  KindName(k),
+                                  wanted,
+                                  fit.front(),
+                                  KindName(k)),
+                      Loc(at_.file)));
       return fit.front();
     }
     if (fit.size() > 1) {
@@ -373,7 +410,11 @@ class BagImporter {
       for (const auto& f : fit) names += (names.empty() ? "" : ", ") + f;
       return InvalidArgument(fmt::format("{} topic \"{}\" is not in the bag and {} topics could "
                                          "be it ({}); choose one with {}",
-                                         KindName(k), wanted, fit.size(), names, KindOption(k)),
+                                         KindName(k),
+                                         wanted,
+                                         fit.size(),
+                                         names,
+                                         KindOption(k)),
                              Loc(at_.file));
     }
     if (!required) {
@@ -384,7 +425,11 @@ class BagImporter {
     }
     return NotFound(fmt::format("no {} topic: \"{}\" is not in the bag and no other {} topic "
                                 "has a {} encoding; topics: {}",
-                                KindName(k), wanted, expected, KindName(k), TopicList()),
+                                KindName(k),
+                                wanted,
+                                expected,
+                                KindName(k),
+                                TopicList()),
                     Loc(at_.file));
   }
 
@@ -397,7 +442,8 @@ class BagImporter {
       const int index = static_cast<int>(i);
       CURIO_RETURN_IF_ERROR(Read(topic, index, &img));
       CURIO_RETURN_IF_ERROR(CheckImage(img, k, at_, first_w, first_h));
-      if (first_w == 0) first_w = static_cast<int>(img.width), first_h = static_cast<int>(img.height);
+      if (first_w == 0)
+        first_w = static_cast<int>(img.width), first_h = static_cast<int>(img.height);
       out.push_back(Entry{img.stamp != 0.0 ? img.stamp : times[i], times[i], index});
     }
     at_.topic.clear(), at_.index = -1;
@@ -406,14 +452,15 @@ class BagImporter {
 
   /// The entries sorted by stamp; a repeated stamp is left out with a warning.
   std::vector<Entry> Increasing(std::vector<Entry> in, const std::string& topic) {
-    std::stable_sort(in.begin(), in.end(),
-                     [](const Entry& a, const Entry& b) { return a.stamp < b.stamp; });
+    std::stable_sort(
+        in.begin(), in.end(), [](const Entry& a, const Entry& b) { return a.stamp < b.stamp; });
     std::vector<Entry> out;
     out.reserve(in.size());
     for (const Entry& e : in) {
       if (!out.empty() && !(e.stamp > out.back().stamp)) {
-        Skip(InvalidData(fmt::format("stamp {:.9f} repeats message {}'s", e.stamp, out.back().index),
-                         Cursor{at_.file, topic, e.index}.Where()));
+        Skip(
+            InvalidData(fmt::format("stamp {:.9f} repeats message {}'s", e.stamp, out.back().index),
+                        Cursor{at_.file, topic, e.index}.Where()));
         continue;
       }
       out.push_back(e);
@@ -421,7 +468,8 @@ class BagImporter {
     return out;
   }
 
-  Result<SensorInfo> Sensor(const std::string& info_topic, const std::string& depth_topic,
+  Result<SensorInfo> Sensor(const std::string& info_topic,
+                            const std::string& depth_topic,
                             const Entry& first_depth) {
     rosbag_io::Image img;
     CURIO_RETURN_IF_ERROR(Read(depth_topic, first_depth.index, &img));
@@ -443,18 +491,25 @@ class BagImporter {
       if (bag_->Times(info_topic).empty()) {
         summary_.warnings.push_back(InvalidData(
             fmt::format("camera info topic has no message; using fx = fy = {}, cx = {}, cy = {}",
-                        cam.fx, cam.cx, cam.cy),
+                        cam.fx,
+                        cam.cx,
+                        cam.cy),
             Cursor{at_.file, info_topic, -1}.Where()));
       } else if (!bag_->ReadCameraInfo(info_topic, 0, &info)) {
-        return InvalidData(fmt::format("message is a {}, not a {}", bag_->DataType(info_topic, 0),
-                                       kCameraInfoType),
-                           at_.Where());
+        return InvalidData(
+            fmt::format(
+                "message is a {}, not a {}", bag_->DataType(info_topic, 0), kCameraInfoType),
+            at_.Where());
       } else {
         if ((info.width != 0 || info.height != 0) &&
             (static_cast<int>(info.width) != w || static_cast<int>(info.height) != h))
           return InvalidData(fmt::format("camera info is for {}x{} images but the images of {} are "
                                          "{}x{}",
-                                         info.width, info.height, depth_topic, w, h),
+                                         info.width,
+                                         info.height,
+                                         depth_topic,
+                                         w,
+                                         h),
                              at_.Where());
         const auto& k = info.k;
         if (k[0] > 0.0 && k[4] > 0.0 && std::isfinite(k[0]) && std::isfinite(k[4]) &&
@@ -464,7 +519,9 @@ class BagImporter {
           summary_.warnings.push_back(InvalidData(
               fmt::format("camera matrix K has no focal length (uncalibrated); using fx = fy = {}, "
                           "cx = {}, cy = {}",
-                          cam.fx, cam.cx, cam.cy),
+                          cam.fx,
+                          cam.cx,
+                          cam.cy),
               at_.Where()));
         }
       }
@@ -481,9 +538,9 @@ class BagImporter {
     for (std::size_t i = 0; i < times.size(); ++i) {
       at_.topic = topic, at_.index = static_cast<int>(i);
       if (!bag_->ReadString(topic, i, &text))
-        return InvalidData(fmt::format("message is a {}, not a {}", bag_->DataType(topic, i),
-                                       kStringType),
-                           at_.Where());
+        return InvalidData(
+            fmt::format("message is a {}, not a {}", bag_->DataType(topic, i), kStringType),
+            at_.Where());
       if (text::Trim(text).empty() || !ValidUtf8(text)) {
         Skip(InvalidData(text::Trim(text).empty() ? "empty speech message left out"
                                                   : "speech message is not UTF-8 text; left out",
@@ -511,7 +568,8 @@ class BagImporter {
 
 }  // namespace
 
-Result<ImportSummary> ImportRosbag(const std::string& bag, const std::string& out,
+Result<ImportSummary> ImportRosbag(const std::string& bag,
+                                   const std::string& out,
                                    const ImportOptions& o) {
   if (!fs::is_regular_file(bag)) return NotFound(fmt::format("{}: no such bag file", bag));
   BagImporter importer(bag, out, o);

@@ -28,13 +28,15 @@ bool Enough(const ImportOptions& o, const RecordingWriter& w);
 /// Pairs each depth time with the nearest colour time (both increasing) within max_dt, each colour
 /// time used once (TUM associate.py rule): (depth index, colour index) pairs in depth order; the
 /// depth indexes left without a partner go to `unpaired`.
-std::vector<std::pair<std::size_t, std::size_t>> AssociateNearest(const std::vector<double>& depth,
-                                                                  const std::vector<double>& color,
-                                                                  double max_dt,
-                                                                  std::vector<std::size_t>* unpaired);
+std::vector<std::pair<std::size_t, std::size_t>> AssociateNearest(
+    const std::vector<double>& depth,
+    const std::vector<double>& color,
+    double max_dt,
+    std::vector<std::size_t>* unpaired);
 
 /// Imports a ROS 1 bag (import_rosbag.cc); Unsupported when curio was built without rosbag.
-Result<ImportSummary> ImportRosbag(const std::string& bag, const std::string& out,
+Result<ImportSummary> ImportRosbag(const std::string& bag,
+                                   const std::string& out,
                                    const ImportOptions& o);
 
 }  // namespace curio::session::internal

@@ -3,8 +3,6 @@
 // (C++17, see rosbag_io.h). Reading keeps the bag's index entry of each message (a
 // rosbag::MessageInstance, cheap: pointers and offsets), so a message is deserialised only when it
 // is asked for.
-#include "rosbag_io.h"
-
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -13,6 +11,8 @@
 
 #include <map>
 #include <stdexcept>
+
+#include "rosbag_io.h"
 
 namespace curio::session::rosbag_io {
 
@@ -82,7 +82,8 @@ std::vector<Topic> Reader::Topics() const {
 
 std::vector<double> Reader::Times(const std::string& topic) {
   std::vector<double> out;
-  for (const rosbag::MessageInstance& m : impl_->Of(topic).list) out.push_back(FromRos(m.getTime()));
+  for (const rosbag::MessageInstance& m : impl_->Of(topic).list)
+    out.push_back(FromRos(m.getTime()));
   return out;
 }
 

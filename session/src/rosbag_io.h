@@ -3,9 +3,9 @@
 
 // The plain interface to ROS 1 bags behind the bag importer (import_bag.cc) and its test. Only
 // import_rosbag.cc includes ROS headers; it is compiled as C++17 because ROS 1's generated message
-// headers use std::allocator<void>::rebind, which C++20 removed. So this header holds standard C++17
-// types only, and the ROS errors (rosbag::BagException, deserialisation overruns) reach the caller
-// as std::exception: the caller catches them and locates them.
+// headers use std::allocator<void>::rebind, which C++20 removed. So this header holds standard
+// C++17 types only, and the ROS errors (rosbag::BagException, deserialisation overruns) reach the
+// caller as std::exception: the caller catches them and locates them.
 
 #include <array>
 #include <cstddef>

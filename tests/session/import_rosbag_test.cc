@@ -37,7 +37,8 @@ std::uint16_t DepthMm(int f, int x, int y) {
   return static_cast<std::uint16_t>(500 + 7 * x + 11 * y + 100 * f);
 }
 perception3d::Rgb8 Colour(int f, int x, int y) {
-  return {static_cast<std::uint8_t>(x + f), static_cast<std::uint8_t>(2 * y),
+  return {static_cast<std::uint8_t>(x + f),
+          static_cast<std::uint8_t>(2 * y),
           static_cast<std::uint8_t>((x * y + 31 * f) & 0xff)};
 }
 
@@ -51,7 +52,8 @@ rosbag_io::Image DepthMsg(int f, double stamp, int w = kW, int h = kH) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::uint16_t v = DepthMm(f, x, y);
-      std::memcpy(&m.data[static_cast<std::size_t>(y) * m.step + 2 * static_cast<std::size_t>(x)], &v, 2);
+      std::memcpy(
+          &m.data[static_cast<std::size_t>(y) * m.step + 2 * static_cast<std::size_t>(x)], &v, 2);
     }
   return m;
 }
@@ -65,18 +67,22 @@ rosbag_io::Image FloatDepthMsg(int f, double stamp) {
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       const std::uint16_t mm = DepthMm(f, x, y);
-      const float v = mm == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(mm) / 1000.0f;
+      const float v =
+          mm == 0 ? std::numeric_limits<float>::quiet_NaN() : static_cast<float>(mm) / 1000.0f;
       std::uint8_t b[4];
       std::memcpy(b, &v, 4);
-      std::uint8_t* p = &m.data[static_cast<std::size_t>(y) * m.step + 4 * static_cast<std::size_t>(x)];
+      std::uint8_t* p =
+          &m.data[static_cast<std::size_t>(y) * m.step + 4 * static_cast<std::size_t>(x)];
       for (int i = 0; i < 4; ++i) p[i] = b[3 - i];
     }
   return m;
 }
 
-rosbag_io::Image ColorMsg(int f, double stamp, const std::string& encoding, int w = kW, int h = kH) {
+rosbag_io::Image ColorMsg(
+    int f, double stamp, const std::string& encoding, int w = kW, int h = kH) {
   rosbag_io::Image m;
-  m.stamp = stamp, m.width = static_cast<std::uint32_t>(w), m.height = static_cast<std::uint32_t>(h);
+  m.stamp = stamp, m.width = static_cast<std::uint32_t>(w),
+  m.height = static_cast<std::uint32_t>(h);
   m.encoding = encoding;
   const std::uint32_t bpp = encoding == "rgba8" || encoding == "bgra8" ? 4 : 3;
   m.step = m.width * bpp;
@@ -85,7 +91,8 @@ rosbag_io::Image ColorMsg(int f, double stamp, const std::string& encoding, int 
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const perception3d::Rgb8 c = Colour(f, x, y);
-      std::uint8_t* p = &m.data[static_cast<std::size_t>(y) * m.step + bpp * static_cast<std::size_t>(x)];
+      std::uint8_t* p =
+          &m.data[static_cast<std::size_t>(y) * m.step + bpp * static_cast<std::size_t>(x)];
       p[0] = bgr ? c.b : c.r, p[1] = c.g, p[2] = bgr ? c.r : c.b;
       if (bpp == 4) p[3] = 255;
     }
@@ -205,17 +212,22 @@ TEST(ImportRosbag, FloatDepthRgbaAndTopicsFoundByType) {
   std::vector<std::string> w;
   for (const Status& x : s->warnings) w.push_back(x.ToString());
   ASSERT_EQ(w.size(), 5u);  // NaN depth is "no reading", not a dropped pixel
-  EXPECT_EQ(w[0], "f.bag: depth image topic \"" + kDepthTopic +
-                      "\" is not in the bag; using /kinect/depth, its only depth image topic");
-  EXPECT_EQ(w[1], "f.bag: colour image topic \"" + kColorTopic +
-                      "\" is not in the bag; using /kinect/rgb, its only colour image topic");
-  EXPECT_EQ(w[2], "f.bag: no camera info topic (sensor_msgs/CameraInfo \"" + kInfoTopic +
-                      "\" is not in the bag)");
-  EXPECT_EQ(w[3], "f.bag: speech topic \"" + kSpeechTopic +
-                      "\" is not in the bag; using /talk, its only speech topic");
-  EXPECT_EQ(w[4], fmt::format("f.bag: field \"/kinect/depth message 3\": no unused colour image "
-                              "(/kinect/rgb) within 0.02 s of depth stamp {:.6f}",
-                              kT0 + 1.0));
+  EXPECT_EQ(w[0],
+            "f.bag: depth image topic \"" + kDepthTopic +
+                "\" is not in the bag; using /kinect/depth, its only depth image topic");
+  EXPECT_EQ(w[1],
+            "f.bag: colour image topic \"" + kColorTopic +
+                "\" is not in the bag; using /kinect/rgb, its only colour image topic");
+  EXPECT_EQ(w[2],
+            "f.bag: no camera info topic (sensor_msgs/CameraInfo \"" + kInfoTopic +
+                "\" is not in the bag)");
+  EXPECT_EQ(w[3],
+            "f.bag: speech topic \"" + kSpeechTopic +
+                "\" is not in the bag; using /talk, its only speech topic");
+  EXPECT_EQ(w[4],
+            fmt::format("f.bag: field \"/kinect/depth message 3\": no unused colour image "
+                        "(/kinect/rgb) within 0.02 s of depth stamp {:.6f}",
+                        kT0 + 1.0));
   EXPECT_TRUE(Validate(out).ok());
   ExpectFramesExact(out, 3);
   auto r = ReadRecording(out);
@@ -237,9 +249,11 @@ TEST(ImportRosbag, TruncatedOrForeignFilesAreRefusedWithTheirName) {
   ASSERT_TRUE(bytes.ok());
   for (double keep : {0.0005, 0.3, 0.6, 0.99}) {
     const std::string cut = (fs::path(bag).parent_path() / "cut.bag").string();
-    ASSERT_TRUE(WriteFileAtomically(cut, bytes->substr(0, static_cast<std::size_t>(
-                                             keep * static_cast<double>(bytes->size()))))
-                    .ok());
+    ASSERT_TRUE(
+        WriteFileAtomically(
+            cut,
+            bytes->substr(0, static_cast<std::size_t>(keep * static_cast<double>(bytes->size()))))
+            .ok());
     const Status e = ImportError(cut);
     EXPECT_EQ(e.code(), StatusCode::kInvalidData) << keep << ": " << e;
     EXPECT_EQ(e.ToString().rfind("cut.bag: ", 0), 0u) << e;
@@ -267,9 +281,10 @@ TEST(ImportRosbag, WrongEncodingIsLocated) {
   }
   const Status e = ImportError(path);
   EXPECT_EQ(e.code(), StatusCode::kUnsupported);
-  EXPECT_EQ(e.ToString(), "e.bag: field \"" + kDepthTopic +
-                              " message 1\": encoding \"mono8\" is not a supported depth image "
-                              "encoding (16UC1 in mm, 32FC1 in metres)");
+  EXPECT_EQ(e.ToString(),
+            "e.bag: field \"" + kDepthTopic +
+                " message 1\": encoding \"mono8\" is not a supported depth image "
+                "encoding (16UC1 in mm, 32FC1 in metres)");
 }
 
 TEST(ImportRosbag, MissingAndAmbiguousTopics) {
@@ -332,8 +347,9 @@ TEST(ImportRosbag, SizeMismatchesAreLocated) {
   }
   Status e = ImportError(short_data);
   EXPECT_EQ(e.code(), StatusCode::kInvalidData);
-  EXPECT_EQ(e.ToString(), "s.bag: field \"" + kDepthTopic +
-                              " message 0\": data has 38390 bytes; step 320 x height 120 needs 38400");
+  EXPECT_EQ(e.ToString(),
+            "s.bag: field \"" + kDepthTopic +
+                " message 0\": data has 38390 bytes; step 320 x height 120 needs 38400");
   const std::string unregistered = (dir / "u.bag").string();
   {
     rosbag_io::Writer w(unregistered);
@@ -357,9 +373,10 @@ TEST(ImportRosbag, SizeMismatchesAreLocated) {
     w.Close();
   }
   e = ImportError(bad_info);
-  EXPECT_EQ(e.ToString(), "i.bag: field \"" + kInfoTopic +
-                              " message 0\": camera info is for 640x480 images but the images of " +
-                              kDepthTopic + " are 160x120");
+  EXPECT_EQ(e.ToString(),
+            "i.bag: field \"" + kInfoTopic +
+                " message 0\": camera info is for 640x480 images but the images of " + kDepthTopic +
+                " are 160x120");
   const std::string resized = (dir / "r.bag").string();
   {
     rosbag_io::Writer w(resized);
@@ -369,9 +386,10 @@ TEST(ImportRosbag, SizeMismatchesAreLocated) {
     w.Close();
   }
   e = ImportError(resized);
-  EXPECT_EQ(e.ToString(), "r.bag: field \"" + kDepthTopic +
-                              " message 1\": size 80x60 differs from the topic's first message's "
-                              "160x120");
+  EXPECT_EQ(e.ToString(),
+            "r.bag: field \"" + kDepthTopic +
+                " message 1\": size 80x60 differs from the topic's first message's "
+                "160x120");
 }
 
 }  // namespace
