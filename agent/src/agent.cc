@@ -240,6 +240,15 @@ void Agent::ApplyAct(const TutorAct& act, const TutorUtterance& u) {
     }
     case K::kAnswerOpen:
     case K::kCorrect: {
+      if (!pending && act.kind == K::kCorrect && last_answer_ &&
+          (act.concept_name.empty() || act.concept_name == last_answer_->concept_name)) {
+        // "No. It is compact." after the robot's answer: the answer's object has the told value
+        // and not the answered one; the robot relearns it (unlearning the wrong label).
+        teach(last_answer_->object, last_answer_->concept_name, act.value, false,
+              last_answer_->value);
+        last_answer_.reset();
+        break;
+      }
       if (!pending) break;
       const std::string c = act.concept_name.empty() ? pending->concept_name : act.concept_name;
       std::string rejected;
@@ -265,6 +274,20 @@ void Agent::ApplyAct(const TutorAct& act, const TutorUtterance& u) {
             q.resolved = pending->object;
             if (pending->kind == ActionKind::kAskIfValue)
               beliefs_.common_ground.insert(pending->concept_name + "=" + pending->value);
+            // The tutor's description holds for the referent it confirmed ("the orange object"
+            // is this one): a value the robot believed otherwise is corrected and relearned,
+            // which is how a wrong label (a noisy answer) is recovered from later.
+            if (const ObjectState* o = beliefs_.FindObject(pending->object)) {
+              for (const auto& [c, v] : q.referring) {
+                std::string believed;
+                if (auto t = o->told.find(c); t != o->told.end()) {
+                  believed = t->second;
+                } else if (auto r = o->recognition.find(c); r != o->recognition.end()) {
+                  believed = r->second.Top().first;
+                }
+                if (!believed.empty() && believed != v) teach(o->id, c, v, false, believed);
+              }
+            }
           } else {
             q.excluded.insert(pending->object);
             // Every candidate denied: the referent is an object the robot misrecognised, so the
@@ -273,9 +296,18 @@ void Agent::ApplyAct(const TutorAct& act, const TutorUtterance& u) {
                 q.candidates.begin(), q.candidates.end(), [&](const auto& c) {
                   return q.excluded.contains(c.first);
                 });
-            if (all_denied)
+            if (all_denied) {
               for (const auto& o : beliefs_.objects)
-                if (o.analysed && !q.excluded.contains(o.id)) q.candidates.push_back({o.id, 0.0});
+                if (o.analysed && !q.excluded.contains(o.id) &&
+                    std::none_of(q.candidates.begin(), q.candidates.end(),
+                                 [&](const auto& c) { return c.first == o.id; }))
+                  q.candidates.push_back({o.id, 0.0});
+              // Denied everything on the table: one of the answers was wrong; start over.
+              if (std::all_of(q.candidates.begin(), q.candidates.end(), [&](const auto& c) {
+                    return q.excluded.contains(c.first);
+                  }))
+                q.excluded.clear();
+            }
           }
         }
       }
@@ -405,6 +437,7 @@ void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
       }
       break;
     case ActionKind::kAnswerValue: {
+      last_answer_ = a;
       auto& qs = beliefs_.questions;
       qs.erase(
           std::remove_if(

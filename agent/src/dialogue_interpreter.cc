@@ -138,6 +138,10 @@ Result<std::vector<TutorAct>> DialogueInterpreter::Interpret(
         in.about.deixis == dialogue::Deixis::kIt || in.about.deixis == dialogue::Deixis::kNone;
     for (const auto& c : in.about.constraints) a.referring.push_back({SetName(c.set), c.value});
     if (a.kind == TutorAct::Kind::kAskPolar) a.value = in.hypothesis;
+    // "No. It is compact." with no robot question pending corrects what the robot just said.
+    if (a.kind == TutorAct::Kind::kAnswerPolar && !pending && !in.asserted.empty() &&
+        !a.polarity)
+      a.kind = TutorAct::Kind::kCorrect;
     if (a.kind == TutorAct::Kind::kTeach || a.kind == TutorAct::Kind::kAnswerOpen ||
         a.kind == TutorAct::Kind::kCorrect) {
       // One act per told value ("This is a red elongated object." teaches colour and shape).

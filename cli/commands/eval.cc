@@ -4,6 +4,7 @@
 // action trace and the tutor's log; prints Table 5 beside the paper's numbers.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -28,8 +29,11 @@ struct Table5Options {
   int runs = 10;
   double noise = 0.0;  // the tutor's answer-noise rate
   std::string out;     // optional folder for traces and truths
+  int pretrain_views = 1;  // weak pre-training: views per held-out catalogue object (§4.2.1)
   Status Validate() const {
     if (runs < 1) return InvalidArgument(fmt::format("--runs = {}; must be >= 1", runs));
+    if (pretrain_views < 0)
+      return InvalidArgument(fmt::format("--pretrain-views = {}; must be >= 0", pretrain_views));
     if (!(noise >= 0.0 && noise <= 1.0))
       return InvalidArgument(fmt::format("--noise = {:g}; must be in [0, 1]", noise));
     return Status::Ok();
@@ -72,6 +76,45 @@ std::vector<std::pair<std::string, std::string>> ScenarioVocabulary() {
   return words;
 }
 
+// "Only weakly pre-trained models were loaded" (§4.2.1): the colour and shape models start from
+// `views` foveated views of every catalogue object that is not one of the run's three, seen by the
+// same simulated camera (one object on the table at a time, at the run's first place). Object
+// types are not pre-trained: the run's objects are new to the robot.
+Status Pretrain(agent::ConceptModels& models,
+                const session::ScenarioDraw& run,
+                int views,
+                std::uint64_t seed) {
+  const auto& cat = session::Catalogue();
+  for (std::size_t m = 0; m < cat.size(); ++m) {
+    if (std::any_of(run.objects.begin(), run.objects.end(), [&](const session::PlacedObject& o) {
+          return o.model == m;
+        }))
+      continue;
+    for (int v = 0; v < views; ++v) {
+      session::ScenarioDraw d = run;
+      d.objects[0].model = m;
+      d.objects[0].yaw = -0.5 + static_cast<double>(v) / std::max(1, views);
+      d.objects[1].xy = {-5.0, -5.0};  // off the table: only the held-out object is seen
+      session::SimWorld w(d,
+                          session::TutorOptions{},
+                          session::SimWorldOptions{},
+                          session::SensorModel{},
+                          seed + m * 131 + static_cast<std::uint64_t>(v));
+      CURIO_ASSIGN_OR_RETURN(agent::Observation obs, w.Observe());
+      for (const agent::Percept& p : obs.percepts) {
+        if (p.id != d.objects[0].id || !p.foveated) continue;
+        for (const char* c : {"colour", "shape"}) {
+          auto f = p.features.find(c);
+          if (f == p.features.end()) continue;
+          const std::string value = c == std::string("colour") ? cat[m].colour : cat[m].shape;
+          CURIO_RETURN_IF_ERROR(models.Learn(c, f->second, value));
+        }
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 Result<std::unique_ptr<agent::Interpreter>> MakeInterpreter() {
 #ifdef CURIO_AGENT_HAVE_DIALOGUE
   CURIO_ASSIGN_OR_RETURN(auto d, agent::DialogueInterpreter::Create(ScenarioVocabulary()));
@@ -97,10 +140,11 @@ Status RunTable5(Context& ctx, const Table5Options& opt) {
     const std::uint64_t run_seed = rng.Next();
     session::SimWorld world(draw, tutor, wopt, session::SensorModel{}, run_seed);
     CURIO_ASSIGN_OR_RETURN(auto interpreter, MakeInterpreter());
+    auto models = std::make_unique<agent::KdeModels>();
+    CURIO_RETURN_IF_ERROR(Pretrain(*models, draw, opt.pretrain_views, run_seed));
     CURIO_ASSIGN_OR_RETURN(
         agent::Agent a,
-        agent::Agent::Create(
-            agent::AgentOptions{}, std::make_unique<agent::KdeModels>(), std::move(interpreter)));
+        agent::Agent::Create(agent::AgentOptions{}, std::move(models), std::move(interpreter)));
     std::vector<agent::TraceRecord> trace;
     std::string trace_text;
     int warnings = 0;
@@ -158,6 +202,10 @@ void Register_eval(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(t, "--runs", t5.runs, "number of runs (each draws objects, places, concepts)");
   registry.Bind(t, "--noise", t5.noise, "probability that a tutor answer is wrong");
   registry.Bind(t, "--out", t5.out, "folder for each run's trace.jsonl and truth.json");
+  registry.Bind(t,
+                "--pretrain-views",
+                t5.pretrain_views,
+                "weak pre-training: views of each held-out catalogue object (0: none)");
 }
 
 }  // namespace curio::cli

@@ -365,7 +365,20 @@ void Tutor::OnRobotAction(const agent::RobotAction& a, double now) {
       if (third_learned_ && stage_ == Stage::kLearnThird) AskQuestions(now);
       break;
     case K::kAnswerValue:
-      if (stage_ == Stage::kQuestion) AskQuestion(now + options_.response_delay);
+      if (stage_ == Stage::kQuestion) {
+        // A wrong answer about the object the tutor meant is corrected ("No. It is compact."),
+        // as a tutor does; this is how wrong labels (the tutor's own noisy answers included) get
+        // unlearned later.
+        const TutorQuestion& q = draw_.questions[static_cast<std::size_t>(question_)];
+        const std::string truth = draw_.Value(q.referent, q.concept_name);
+        if (a.object == q.referent && a.concept_name == q.concept_name && !truth.empty() &&
+            a.value != truth) {
+          const int line = q.script_line == 20 ? 21 : (q.script_line == 22 ? 25 : 30);
+          Say(t, line, "tellThis", q.referent, q.concept_name, truth,
+              "No. " + AnswerOpenText(q.concept_name, truth));
+        }
+        AskQuestion(now + options_.response_delay);
+      }
       break;
     case K::kPoint:
       pointed_ = a.object;

@@ -162,6 +162,7 @@ class Agent {
   std::vector<GroundAction> plan_;
   std::map<std::uint64_t, Mechanism> mechanism_of_;
   std::optional<RobotAction> pending_question_;
+  std::optional<RobotAction> last_answer_;  // the robot's last answerValue (for corrections)
   std::uint64_t pending_motive_ = 0;
   std::string pending_tutor_question_;  // question id a verification belongs to
   int action_failures_ = 0;
