@@ -107,12 +107,15 @@ Status Run(Context& ctx, AbduceArgs& a) {
                         ? fmt::format("{}: no observations", a.obs_path)
                         : fmt::format("{}: no problem named \"{}\"", a.obs_path, a.problem));
   a.options.progress = ctx.Progress("abduce");
+  CURIO_RETURN_IF_ERROR(a.options.Validate());
+  // One compilation of the KB for every problem of the file.
+  CURIO_ASSIGN_OR_RETURN(ab::CompiledKb compiled, ab::CompiledKb::Compile(doc.kb, a.options.max_depth));
   std::ostream& out = ctx.out();
   json::OrderedJson jproblems = json::OrderedJson::array();
   std::string dot;
   int with_proof = 0;
   for (const ab::Problem* p : problems) {
-    CURIO_ASSIGN_OR_RETURN(ab::AbductionResult r, ab::Abduce(a.options, doc.kb, *p));
+    CURIO_ASSIGN_OR_RETURN(ab::AbductionResult r, ab::Abduce(a.options, compiled, *p));
     const ab::Summary& s = r.summary;
     out << fmt::format("problem {}: {} observation(s); {}; {} node(s), {:.3f} ms\n", p->name,
                        p->observations.size(),
@@ -131,6 +134,7 @@ Status Run(Context& ctx, AbduceArgs& a) {
                      {"proven_optimal", s.proven_optimal},
                      {"usable", s.usable},
                      {"lower_bound", s.lower_bound},
+                     {"root_lower_bound", s.root_lower_bound},
                      {"nodes_expanded", s.nodes_expanded},
                      {"nodes_generated", s.nodes_generated},
                      {"nodes_pruned", s.nodes_pruned},
