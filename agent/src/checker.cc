@@ -256,9 +256,9 @@ class Checker {
     const double t1 = TimeOf(1).value_or(0.0);
     const double t13 = TimeOf(13).value_or(kInf);
     const double t15 = TimeOf(15).value_or(t13);
-    const double t20 = TimeOf(20).value_or(kInf);
-    const double t22 = TimeOf(22).value_or(kInf);
-    const double t26 = TimeOf(26).value_or(kInf);
+    const double t20 = QuestionTime(20).value_or(kInf);
+    const double t22 = QuestionTime(22).value_or(kInf);
+    const double t26 = QuestionTime(26).value_or(kInf);
     const double end = kInf;
 
     // Window A: lines 2-12.
@@ -319,6 +319,14 @@ class Checker {
   std::optional<double> TimeOf(int line) const {
     for (const auto& s : truth_.tutor)
       if (s.line == line) return s.time;
+    return std::nullopt;
+  }
+
+  // The time of the tutor's question on line 20, 22 or 26 (its askValue, not an answer logged
+  // on the same line).
+  std::optional<double> QuestionTime(int line) const {
+    for (const auto& s : truth_.tutor)
+      if (s.line == line && s.act == "askValue") return s.time;
     return std::nullopt;
   }
 

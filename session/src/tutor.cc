@@ -400,7 +400,10 @@ void Tutor::OnRobotAction(const agent::RobotAction& a, double now) {
           if (id != q.referent && draw_.Value(id, c) == a.value) yes = false;
       }
       if (options_.answer_noise > 0.0 && rng_.Bernoulli(options_.answer_noise)) yes = !yes;
-      Say(t, q.script_line + (a.kind == K::kAskIfPoint ? 3 : 2), "answerPolar", q.referent, "",
+      // Table 4's answerPolar lines: 24 for the verbal verification of line 22, 29 for line 26;
+      // a verification the robot asks about line 20 is answered within line 21's exchange.
+      const int answer_line = q.script_line == 20 ? 21 : (q.script_line == 22 ? 24 : 29);
+      Say(t, answer_line, "answerPolar", q.referent, "",
           yes ? "yes" : "no", yes ? "Yes." : "No.");
       break;
     }
