@@ -2,6 +2,7 @@
 // Abduction knowledge bases and observations in both formats (native and Phillip lisp): the input
 // under each syntax; a parsed document must survive writing and reading back.
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 #include "curio/abduction/format.h"
@@ -15,7 +16,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!doc.ok()) continue;
     // WriteNative documents ParseDocument(WriteNative(d)) == d: the text must parse again.
     const std::string native = ab::WriteNative(*doc);
-    if (!ab::ParseDocument(native, "rewritten.kb", ab::Syntax::kNative).ok()) __builtin_trap();
+    auto again = ab::ParseDocument(native, "rewritten.kb", ab::Syntax::kNative);
+    if (!again.ok()) {
+      std::fprintf(stderr, "abduction_fuzz: WriteNative output does not parse: %s\n--- text:\n%s\n",
+                   again.status().ToString().c_str(), native.c_str());
+      __builtin_trap();
+    }
     (void)ab::WriteLisp(*doc, /*allow_lossy=*/true);
   }
   return 0;
