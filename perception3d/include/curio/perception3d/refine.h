@@ -38,7 +38,7 @@ struct RefineOptions {
   /// GrabCut runs on the crop shrunk so that its longer side is at most this many pixels; the
   /// result is scaled back and its border re-labelled at full resolution with GrabCut's colour
   /// models. 0 or >= 16; 0 runs at full resolution.
-  int max_side_px = 120;
+  int max_side_px = 80;
   Status Validate() const;
 };
 
