@@ -13,8 +13,9 @@
 namespace curio::session::internal {
 
 Manifest ParseManifestInto(const json::Json& doc, const std::string& file, Problems* problems);
+/// `lines`, when given, receives the transcript line of each returned utterance.
 std::vector<Utterance> ParseTranscriptInto(std::string_view text, const std::string& file,
-                                           Problems* problems);
+                                           Problems* problems, std::vector<int>* lines = nullptr);
 Truth ParseTruthInto(const json::Json& doc, const std::string& file, Problems* problems);
 
 /// Reads and parses a JSON file; adds a located problem and returns null on failure.

@@ -159,7 +159,7 @@ Manifest ParseManifestInto(const json::Json& doc, const std::string& file, Probl
 }
 
 std::vector<Utterance> ParseTranscriptInto(std::string_view text, const std::string& file,
-                                           Problems* problems) {
+                                           Problems* problems, std::vector<int>* lines) {
   std::vector<Utterance> out;
   int line = 0;
   std::size_t pos = 0;
@@ -195,6 +195,7 @@ std::vector<Utterance> ParseTranscriptInto(std::string_view text, const std::str
       if (const json::Json* p = f.Object("parsed")) u.parsed = *p;
     }
     out.push_back(std::move(u));
+    if (lines != nullptr) lines->push_back(line);
   }
   return out;
 }
@@ -387,12 +388,33 @@ Result<Truth> ReadTruth(const std::string& path) {
   return FirstProblemOr(std::move(t), p, text);
 }
 
-Result<Recording> ReadRecording(const std::string& dir) {
+Result<std::vector<Utterance>> ReadTranscriptSkipping(const std::string& path,
+                                                      std::vector<Status>* skipped) {
+  CURIO_ASSIGN_OR_RETURN(std::string text, curio::ReadFile(path));
+  Problems p;
+  std::vector<int> lines;
+  std::vector<Utterance> all = internal::ParseTranscriptInto(
+      text, std::filesystem::path(path).filename().string(), &p, &lines);
+  std::set<int> bad;
+  for (const Status& s : p) bad.insert(s.location().line);
+  std::vector<Utterance> out;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (bad.count(lines[i]) == 0) out.push_back(std::move(all[i]));
+  if (skipped != nullptr) skipped->insert(skipped->end(), p.begin(), p.end());
+  return out;
+}
+
+Result<Recording> ReadRecording(const std::string& dir, std::vector<Status>* skipped) {
   Recording r;
   r.dir = dir;
   CURIO_ASSIGN_OR_RETURN(r.manifest, ReadManifest(dir));
   const std::filesystem::path root(dir);
-  CURIO_ASSIGN_OR_RETURN(r.transcript, ReadTranscript((root / r.manifest.transcript).string()));
+  const std::string transcript = (root / r.manifest.transcript).string();
+  if (skipped != nullptr) {
+    CURIO_ASSIGN_OR_RETURN(r.transcript, ReadTranscriptSkipping(transcript, skipped));
+  } else {
+    CURIO_ASSIGN_OR_RETURN(r.transcript, ReadTranscript(transcript));
+  }
   if (!r.manifest.truth.empty()) {
     CURIO_ASSIGN_OR_RETURN(Truth t, ReadTruth((root / r.manifest.truth).string()));
     r.truth = std::move(t);

@@ -94,10 +94,10 @@ Status ReplayOptions::Validate() const {
 std::string ReplayStats::Summary() const {
   return fmt::format(
       "replay: {} frames perceived ({} from cache, {} missing, {} without a supporting plane), "
-      "{} SOIs, {} percepts; {} tutor lines ({} recorded robot lines not replayed); {} robot "
-      "actions logged; perception {:.1f} ms per frame",
+      "{} SOIs, {} percepts; {} tutor lines ({} recorded robot lines not replayed, {} malformed "
+      "lines skipped); {} robot actions logged; perception {:.1f} ms per frame",
       frames, frames_cached, frames_missing, frames_no_plane, sois, percepts, tutor_lines,
-      robot_lines, actions, frames > 0 ? 1000.0 * perception_seconds / static_cast<double>(frames) : 0.0);
+      robot_lines, bad_lines, actions, frames > 0 ? 1000.0 * perception_seconds / static_cast<double>(frames) : 0.0);
 }
 
 json::OrderedJson ReplayStats::ToJson() const {
@@ -110,6 +110,7 @@ json::OrderedJson ReplayStats::ToJson() const {
   j["percepts"] = percepts;
   j["tutor_lines"] = tutor_lines;
   j["robot_lines"] = robot_lines;
+  j["bad_lines"] = bad_lines;
   j["actions"] = actions;
   return j;
 }
@@ -222,8 +223,12 @@ ReplayWorld::ReplayWorld(Recording recording, ReplayOptions options)
 
 Result<ReplayWorld> ReplayWorld::Open(const std::string& dir, ReplayOptions options) {
   CURIO_RETURN_IF_ERROR(options.Validate());
-  CURIO_ASSIGN_OR_RETURN(Recording r, ReadRecording(dir));
-  return ReplayWorld(std::move(r), std::move(options));
+  std::vector<Status> skipped;
+  CURIO_ASSIGN_OR_RETURN(Recording r, ReadRecording(dir, &skipped));
+  ReplayWorld w(std::move(r), std::move(options));
+  w.warnings_ = std::move(skipped);  // garbage transcript lines: skipped, reported, counted
+  w.stats_.bad_lines = static_cast<std::int64_t>(w.warnings_.size());
+  return w;
 }
 
 void ReplayWorld::UseCache(std::vector<FramePercepts> cache) {

@@ -137,6 +137,27 @@ TEST(Replay, UnreadableFrameIsReportedAndSkipped) {
   EXPECT_GE(flagged, 1);
 }
 
+TEST(Replay, GarbageTranscriptLinesAreSkippedWithLocatedWarnings) {
+  const std::string dir = testing::FreshDir("replay_garbage");
+  fs::copy(Simulated(), dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  auto rec = ReadRecording(dir);
+  ASSERT_TRUE(rec.ok());
+  const std::string path = (fs::path(dir) / rec->manifest.transcript).string();
+  auto text = ReadFile(path);
+  ASSERT_TRUE(text.ok());
+  const std::size_t lines = rec->transcript.size();
+  ASSERT_TRUE(WriteFileAtomically(path, *text + "this is not JSON\n{\"time\": 999, \"speaker\": \"dog\", \"text\": \"woof\"}\n").ok());
+  EXPECT_FALSE(ReadRecording(dir).ok());  // strict reading refuses the recording
+  const Replayed r = ReplayAll(dir);
+  ASSERT_EQ(r.warnings.size(), 2u);
+  EXPECT_EQ(r.stats.bad_lines, 2);
+  EXPECT_NE(r.warnings[0].ToString().find("transcript.jsonl:" + std::to_string(lines + 1)), std::string::npos)
+      << r.warnings[0];
+  EXPECT_NE(r.warnings[1].ToString().find("speaker"), std::string::npos) << r.warnings[1];
+  const Replayed clean = ReplayAll(Simulated());
+  EXPECT_EQ(r.stats.tutor_lines, clean.stats.tutor_lines);  // the good lines all arrive
+}
+
 TEST(Replay, ActionsAreLoggedAndAdvanceTheClock) {
   auto world = ReplayWorld::Open(Simulated(), {});
   ASSERT_TRUE(world.ok());

@@ -156,8 +156,12 @@ Result<Manifest> ReadManifest(const std::string& dir);
 Result<std::vector<Utterance>> ReadTranscript(const std::string& path);
 Result<Truth> ParseTruth(const json::Json& doc, const std::string& file);
 Result<Truth> ReadTruth(const std::string& path);
-/// Manifest + transcript + truth (if named); for a full check of every file use Validate.
-Result<Recording> ReadRecording(const std::string& dir);
+/// Parses transcript.jsonl keeping the good lines: every malformed line is skipped and its located
+/// problem appended to `skipped` (for long runs over recordings with a few garbage lines).
+Result<std::vector<Utterance>> ReadTranscriptSkipping(const std::string& path, std::vector<Status>* skipped);
+/// Manifest + transcript + truth (if named); for a full check of every file use Validate. With
+/// `skipped`, malformed transcript lines are skipped and reported there instead of failing.
+Result<Recording> ReadRecording(const std::string& dir, std::vector<Status>* skipped = nullptr);
 
 // ---- JSON forms (fixed key order, so one recording gives one byte sequence) ----------------------
 

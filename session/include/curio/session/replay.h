@@ -69,6 +69,7 @@ struct ReplayStats {
   std::int64_t percepts = 0;         // percepts delivered (stable tracks) over all frames
   std::int64_t tutor_lines = 0;
   std::int64_t robot_lines = 0;      // recorded robot lines (not replayed)
+  std::int64_t bad_lines = 0;        // malformed transcript lines (skipped, warned)
   std::int64_t actions = 0;          // robot actions logged
   double perception_seconds = 0.0;   // CPU-independent wall time spent in perception
   std::string Summary() const;
@@ -93,7 +94,8 @@ Result<std::vector<FramePercepts>> ReadPerceptCache(const std::string& path);
 
 class ReplayWorld : public agent::World {
  public:
-  /// Opens the recording in `dir` (ReadRecording). InvalidArgument for invalid options.
+  /// Opens the recording in `dir` (ReadRecording); malformed transcript lines are skipped and
+  /// returned by the first TakeWarnings(). InvalidArgument for invalid options.
   static Result<ReplayWorld> Open(const std::string& dir, ReplayOptions options);
 
   double Now() const override { return now_; }
