@@ -25,17 +25,38 @@ double BindingWeights::Get(const std::string& feature, const std::string& percei
   return perceived == attributed ? agree : disagree;
 }
 
+double BindingWeights::GetNegative(const std::string& feature, const std::string& perceived,
+                                   const std::string& attributed) const {
+  auto it = negative_pairs.find({feature, perceived, attributed});
+  if (it != negative_pairs.end()) return it->second;
+  return -Get(feature, perceived, attributed);
+}
+
+double BindingWeights::PriorScale(const std::string& feature) const {
+  auto it = prior_scale.find(feature);
+  return it != prior_scale.end() ? it->second : 1.0;
+}
+
 json::OrderedJson ToJson(const BindingWeights& w) {
   json::OrderedJson j;
   j["agree"] = w.agree;
   j["disagree"] = w.disagree;
-  json::OrderedJson pairs = json::OrderedJson::array();
-  for (const auto& [key, weight] : w.pairs)
-    pairs.push_back({{"feature", std::get<0>(key)},
-                     {"perceived", std::get<1>(key)},
-                     {"attributed", std::get<2>(key)},
-                     {"weight", weight}});
-  j["pairs"] = pairs;
+  auto list = [](const auto& m) {
+    json::OrderedJson pairs = json::OrderedJson::array();
+    for (const auto& [key, weight] : m)
+      pairs.push_back({{"feature", std::get<0>(key)},
+                       {"perceived", std::get<1>(key)},
+                       {"attributed", std::get<2>(key)},
+                       {"weight", weight}});
+    return pairs;
+  };
+  j["pairs"] = list(w.pairs);
+  if (!w.negative_pairs.empty()) j["negative_pairs"] = list(w.negative_pairs);
+  if (!w.prior_scale.empty()) {
+    json::OrderedJson ps = json::OrderedJson::object();
+    for (const auto& [f, a] : w.prior_scale) ps[f] = a;
+    j["prior_scale"] = ps;
+  }
   return j;
 }
 
@@ -49,17 +70,29 @@ Result<BindingWeights> BindingWeightsFromJson(const json::Json& j, const Locatio
   if (j.contains("disagree")) {
     CURIO_ASSIGN_OR_RETURN(w.disagree, json::GetNumber(j, "disagree", where));
   }
-  if (j.contains("pairs")) {
-    const json::Json& ps = j["pairs"];
-    if (!ps.is_array()) return InvalidData("expected array", At(where, "pairs"));
+  for (const char* member : {"pairs", "negative_pairs"}) {
+    if (!j.contains(member)) continue;
+    auto& out = std::string_view(member) == "pairs" ? w.pairs : w.negative_pairs;
+    const json::Json& ps = j[member];
+    if (!ps.is_array()) return InvalidData("expected array", At(where, member));
     for (std::size_t i = 0; i < ps.size(); ++i) {
-      Location at = At(where, fmt::format("pairs[{}]", i));
+      Location at = At(where, fmt::format("{}[{}]", member, i));
       if (!ps[i].is_object()) return InvalidData("expected object", at);
       CURIO_ASSIGN_OR_RETURN(std::string f, json::GetString(ps[i], "feature", at));
       CURIO_ASSIGN_OR_RETURN(std::string p, json::GetString(ps[i], "perceived", at));
       CURIO_ASSIGN_OR_RETURN(std::string a, json::GetString(ps[i], "attributed", at));
       CURIO_ASSIGN_OR_RETURN(double v, json::GetNumber(ps[i], "weight", at));
-      w.pairs[{f, p, a}] = v;
+      out[{f, p, a}] = v;
+    }
+  }
+  if (j.contains("prior_scale")) {
+    const json::Json& ps = j["prior_scale"];
+    if (!ps.is_object()) return InvalidData("expected object", At(where, "prior_scale"));
+    for (const auto& [f, v] : ps.items()) {
+      if (!v.is_number())
+        return InvalidData(fmt::format("expected number, got {}", json::TypeName(v)),
+                           At(where, "prior_scale." + f));
+      w.prior_scale[f] = v.get<double>();
     }
   }
   return w;
@@ -95,6 +128,9 @@ Status MlnBinderOptions::Validate() const {
     return InvalidArgument(fmt::format(
         "MlnBinderOptions::walk_sweeps = {}, walk_steps = {}; must be >= 0", walk_sweeps,
         walk_steps));
+  if (gibbs_sweeps < 0)
+    return InvalidArgument(
+        fmt::format("MlnBinderOptions::gibbs_sweeps = {}; must be >= 0", gibbs_sweeps));
   if (placeholders < 1)
     return InvalidArgument(
         fmt::format("MlnBinderOptions::placeholders = {}; must be >= 1", placeholders));
@@ -114,8 +150,11 @@ struct MlnBinder::Model {
   std::vector<int> resolution_atom;  // per placeholder
   std::map<FeatureValue, int> attribute_atom;
   std::vector<std::map<FeatureValue, int>> prior_clause;  // per placeholder
-  std::vector<PairKey> pairs;                              // learnable pair weights
-  // Per clause: (pair index, d weight / d pair weight).
+  // Per placeholder and feature: its value atoms (an exactly-one block).
+  std::vector<std::map<std::string, std::vector<int>>> value_atoms;
+  // Learnable pair weights: index 2k is w of pair k ("=> resolution"), 2k+1 its u.
+  std::vector<PairKey> pairs;
+  // Per clause: (parameter index, d weight / d parameter).
   std::vector<std::vector<std::pair<int, double>>> clause_pairs;
 };
 
@@ -201,6 +240,13 @@ Result<ExactOut> ConditionedExact(const mln::GroundNetwork& net, const std::vect
       }
     }
   }
+  // Hard clauses over cutset atoms alone (e.g. "at most one referent"): checked first, so the
+  // infeasible assignments of the cutset are dropped before the clause loop.
+  std::vector<int> cut_only_hard;
+  for (int c = 0; c < num_clauses; ++c) {
+    const auto cs = static_cast<std::size_t>(c);
+    if (net.hard[cs] && !evid_sat[cs] && free_lits[cs].empty()) cut_only_hard.push_back(c);
+  }
   std::vector<int> other_free;
   std::vector<int> local(static_cast<std::size_t>(num_atoms), -1);
   for (int a = 0; a < num_atoms; ++a)
@@ -234,8 +280,13 @@ Result<ExactOut> ConditionedExact(const mln::GroundNetwork& net, const std::vect
       const bool v = ((m >> cut_pos[static_cast<std::size_t>(mln::LitAtom(lit))]) & 1u) != 0;
       return v != mln::LitNegated(lit);
     };
-    double base = 0.0;
     bool feasible = true;
+    for (std::size_t k = 0; k < cut_only_hard.size() && feasible; ++k) {
+      const auto& cl = cut_lits[static_cast<std::size_t>(cut_only_hard[k])];
+      feasible = std::any_of(cl.begin(), cl.end(), cut_value);
+    }
+    if (!feasible) continue;
+    double base = 0.0;
     residual.clear();
     std::vector<double> sat_m;
     if (want_clauses) sat_m.assign(static_cast<std::size_t>(num_clauses), 0.0);
@@ -374,15 +425,29 @@ std::string MlnBinder::ModelText(const Scene& scene, int objects) const {
   t += "}\naval = {";
   for (std::size_t i = 0; i < voc.values.size(); ++i) t += fmt::format("{}A{}", i ? ", " : "", i);
   t += "}\npercept(obj)\nfeature(obj, pval)\nattribute(aval)\nresolution(obj)\n\n";
-  for (std::size_t i = 0; i < voc.values.size(); ++i)
-    for (std::size_t j = 0; j < voc.values.size(); ++j) {
-      if (voc.values[i].first != voc.values[j].first) continue;
-      const double w = weights_.Get(voc.values[i].first, voc.values[i].second, voc.values[j].second);
-      t += fmt::format("{} percept(p) ^ feature(p, P{}) ^ attribute(A{}) => resolution(p)\n", Num(w),
-                       i, j);
+  for (std::size_t j = 0; j < voc.values.size(); ++j)
+    for (std::size_t i = 0; i < voc.values.size(); ++i) {
+      const auto& [feature, attributed] = voc.values[j];
+      if (voc.values[i].first != feature) continue;
+      const std::string& perceived = voc.values[i].second;
+      t += fmt::format("{} percept(p) ^ feature(p, P{}) ^ attribute(A{}) => resolution(p)\n",
+                       Num(weights_.Get(feature, perceived, attributed)), i, j);
       t += fmt::format("{} percept(p) ^ feature(p, P{}) ^ attribute(A{}) => !resolution(p)\n",
-                       Num(-w), i, j);
+                       Num(weights_.GetNegative(feature, perceived, attributed)), i, j);
     }
+  t += "\n// Exactly one perceived value per object and feature.\n";
+  for (const auto& [f, values] : scene.features) {
+    std::string alo;
+    for (const auto& v : values) {
+      const int i = voc.Index(f, v);
+      alo += fmt::format("{}feature(p, P{})", alo.empty() ? "" : " v ", i);
+      for (const auto& v2 : values) {
+        const int k = voc.Index(f, v2);
+        if (k > i) t += fmt::format("!feature(p, P{}) v !feature(p, P{}).\n", i, k);
+      }
+    }
+    t += alo + ".\n";
+  }
   t += "\nresolution(p1) ^ resolution(p2) => p1 = p2.\n";
   t += "resolution(p) => percept(p).\n";
   t += "resolution(p) => EXIST a attribute(a).\n";
@@ -407,6 +472,7 @@ Result<MlnBinder::Model*> MlnBinder::ModelFor(const Scene& scene) const {
   const int resolution = model->mln.FindPredicate("resolution");
   CURIO_CHECK(percept >= 0 && feature >= 0 && attribute >= 0 && resolution >= 0);
   g.query_predicates = {resolution};
+  g.keep_zero_weight_formulas = true;  // a shifted weight of 0 must stay learnable.
   g.dynamic_predicates = {percept, attribute};
   mln::Database db;
   CURIO_ASSIGN_OR_RETURN(model->net, mln::Ground(model->mln, db, g));
@@ -422,6 +488,7 @@ Result<MlnBinder::Model*> MlnBinder::ModelFor(const Scene& scene) const {
     return a;
   };
   model->prior_clause.resize(static_cast<std::size_t>(capacity));
+  model->value_atoms.resize(static_cast<std::size_t>(capacity));
   for (int i = 0; i < capacity; ++i) {
     const int o = constant(fmt::format("O{}", i + 1));
     model->percept_atom.push_back(atom(percept, {o}));
@@ -430,6 +497,7 @@ Result<MlnBinder::Model*> MlnBinder::ModelFor(const Scene& scene) const {
       const int fa = atom(feature, {o, constant(fmt::format("P{}", v))});
       model->prior_clause[static_cast<std::size_t>(i)][voc.values[v]] =
           model->net.AddUnitClause(fa, false, 0.0);
+      model->value_atoms[static_cast<std::size_t>(i)][voc.values[v].first].push_back(fa);
     }
   }
   for (std::size_t v = 0; v < voc.values.size(); ++v)
@@ -438,13 +506,13 @@ Result<MlnBinder::Model*> MlnBinder::ModelFor(const Scene& scene) const {
   // "=> resolution" with +w then "=> !resolution" with -w).
   std::vector<std::pair<int, double>> formula_pair(model->mln.formulas().size(), {-1, 0.0});
   int f = 0;
-  for (std::size_t i = 0; i < voc.values.size(); ++i)
-    for (std::size_t j = 0; j < voc.values.size(); ++j) {
+  for (std::size_t j = 0; j < voc.values.size(); ++j)
+    for (std::size_t i = 0; i < voc.values.size(); ++i) {
       if (voc.values[i].first != voc.values[j].first) continue;
       const int pair = static_cast<int>(model->pairs.size());
       model->pairs.emplace_back(voc.values[i].first, voc.values[i].second, voc.values[j].second);
-      formula_pair[static_cast<std::size_t>(f++)] = {pair, 1.0};
-      formula_pair[static_cast<std::size_t>(f++)] = {pair, -1.0};
+      formula_pair[static_cast<std::size_t>(f++)] = {2 * pair, 1.0};
+      formula_pair[static_cast<std::size_t>(f++)] = {2 * pair + 1, 1.0};
     }
   const mln::GroundNetwork& net = model->net;
   model->clause_pairs.resize(static_cast<std::size_t>(net.num_clauses()));
@@ -468,7 +536,9 @@ namespace {
 
 // Writes the scene and expression into the model's evidence and priors.
 void SetEvidence(MlnBinder::Model& m, const Scene& scene, const ReferringExpression& e,
-                 double floor);
+                 const BindingWeights& w, double floor);
+// ln p(v) of the prior clause of (object, feature value), clamped to the floor.
+double LogPrior(const SceneObject& o, const FeatureValue& fv, double floor);
 
 }  // namespace
 
@@ -490,7 +560,7 @@ Result<BindingResult> MlnBinder::Bind(const Scene& scene, const ReferringExpress
   }
   std::lock_guard<std::mutex> lock(*mutex_);
   CURIO_ASSIGN_OR_RETURN(Model * m, ModelFor(scene));
-  SetEvidence(*m, scene, e, options_.prior_floor);
+  SetEvidence(*m, scene, e, weights_, options_.prior_floor);
   const int n = static_cast<int>(scene.objects.size());
   if (method == MlnInference::kAuto)
     method = n <= options_.exact_max_objects ? MlnInference::kExact : MlnInference::kMcSat;
@@ -508,7 +578,16 @@ Result<BindingResult> MlnBinder::Bind(const Scene& scene, const ReferringExpress
     io.seed = options_.seed;
     io.walk_sweeps = options_.walk_sweeps;
     io.walk_steps = options_.walk_steps;
-    CURIO_ASSIGN_OR_RETURN(mln::Marginals marg, mln::Infer(m->net, io));
+    io.gibbs_sweeps = options_.gibbs_sweeps;
+    io.rao_blackwell = options_.rao_blackwell;
+    // The exactly-one constraints as blocks: the referent among the present objects, and each
+    // placeholder's value per feature.
+    mln::GroundNetwork net = m->net;
+    for (const auto& per_feature : m->value_atoms)
+      for (const auto& [f, atoms] : per_feature) net.blocks.push_back(atoms);
+    if (!options_.allow_no_referent)
+      net.blocks.emplace_back(m->resolution_atom.begin(), m->resolution_atom.begin() + n);
+    CURIO_ASSIGN_OR_RETURN(mln::Marginals marg, mln::Infer(net, io));
     for (int i = 0; i < n; ++i)
       p[static_cast<std::size_t>(i)] =
           marg.probability[static_cast<std::size_t>(m->resolution_atom[static_cast<std::size_t>(i)])];
@@ -525,8 +604,18 @@ Result<BindingResult> MlnBinder::Bind(const Scene& scene, const ReferringExpress
 
 namespace {
 
+double LogPrior(const SceneObject& o, const FeatureValue& fv, double floor) {
+  double p = 0.0;
+  auto f = o.posteriors.find(fv.first);
+  if (f != o.posteriors.end()) {
+    auto v = f->second.find(fv.second);
+    if (v != f->second.end()) p = v->second;
+  }
+  return std::log(std::clamp(p, floor, 1.0));
+}
+
 void SetEvidence(MlnBinder::Model& m, const Scene& scene, const ReferringExpression& e,
-                 double floor) {
+                 const BindingWeights& weights, double floor) {
   mln::GroundNetwork& net = m.net;
   const int n = static_cast<int>(scene.objects.size());
   for (int i = 0; i < m.capacity; ++i) {
@@ -534,17 +623,7 @@ void SetEvidence(MlnBinder::Model& m, const Scene& scene, const ReferringExpress
     net.atom_value[static_cast<std::size_t>(m.percept_atom[is])] = i < n ? 1 : 0;
     for (const auto& [fv, clause] : m.prior_clause[is]) {
       double w = 0.0;  // absent placeholders: no prior (they cannot be the referent anyway).
-      if (i < n) {
-        const SceneObject& o = scene.objects[is];
-        double p = 0.0;
-        auto f = o.posteriors.find(fv.first);
-        if (f != o.posteriors.end()) {
-          auto v = f->second.find(fv.second);
-          if (v != f->second.end()) p = v->second;
-        }
-        p = std::clamp(p, floor, 1.0 - floor);
-        w = std::log(p / (1.0 - p));
-      }
+      if (i < n) w = weights.PriorScale(fv.first) * LogPrior(scene.objects[is], fv, floor);
       net.weight[static_cast<std::size_t>(clause)] = w;
     }
   }
@@ -593,25 +672,30 @@ Result<BindingWeights> LearnBindingWeights(const MlnBinderOptions& binder_option
           ex.scene.objects.size(), binder_options.exact_max_objects));
   }
   BindingWeights w = initial;
-  // Every pair of every vocabulary becomes explicit so it can move.
-  std::map<PairKey, double> prior;
+  // Every pair of every vocabulary becomes explicit (w and u) so it can move; so does every
+  // feature's prior scale. The Gaussian prior pulls towards the initial values.
+  std::map<PairKey, double> prior_w, prior_u;
+  std::map<std::string, double> prior_alpha;
   for (const ConfirmedReference& ex : examples)
-    for (const auto& [f, values] : ex.scene.features)
+    for (const auto& [f, values] : ex.scene.features) {
+      prior_alpha[f] = w.prior_scale[f] = initial.PriorScale(f);
       for (const auto& pv : values)
         for (const auto& av : values) {
-          const double v = initial.Get(f, pv, av);
-          prior[{f, pv, av}] = v;
-          w.pairs[{f, pv, av}] = v;
+          prior_w[{f, pv, av}] = w.pairs[{f, pv, av}] = initial.Get(f, pv, av);
+          prior_u[{f, pv, av}] = w.negative_pairs[{f, pv, av}] = initial.GetNegative(f, pv, av);
         }
+    }
   WeightLearningSummary s;
   s.examples = static_cast<int>(examples.size());
+  const double scale = 1.0 / static_cast<double>(examples.size());
   for (int it = 0; it <= options.iterations; ++it) {
     MlnBinder binder(binder_options, w);
-    std::map<PairKey, double> grad;
+    std::map<PairKey, double> grad_w, grad_u;
+    std::map<std::string, double> grad_alpha;
     double ll = 0.0;
     for (const ConfirmedReference& ex : examples) {
       CURIO_ASSIGN_OR_RETURN(MlnBinder::Model * m, binder.ModelFor(ex.scene));
-      SetEvidence(*m, ex.scene, ex.expression, binder_options.prior_floor);
+      SetEvidence(*m, ex.scene, ex.expression, w, binder_options.prior_floor);
       CURIO_ASSIGN_OR_RETURN(ExactOut free, ConditionedExact(m->net, m->resolution_atom, true));
       std::vector<int> clamp(m->resolution_atom.size(), 0);
       for (std::size_t i = 0; i < ex.scene.objects.size(); ++i)
@@ -623,19 +707,36 @@ Result<BindingWeights> LearnBindingWeights(const MlnBinderOptions& binder_option
         const auto cs = static_cast<std::size_t>(c);
         const double d = clamped.clause_satisfied[cs] - free.clause_satisfied[cs];
         if (d == 0.0) continue;
-        for (const auto& [pair, coef] : m->clause_pairs[cs])
-          grad[m->pairs[static_cast<std::size_t>(pair)]] += coef * d;
+        for (const auto& [param, coef] : m->clause_pairs[cs]) {
+          const PairKey& key = m->pairs[static_cast<std::size_t>(param / 2)];
+          (param % 2 == 0 ? grad_w : grad_u)[key] += coef * d;
+        }
       }
+      // d(prior clause weight)/d alpha = ln p(v).
+      for (std::size_t i = 0; i < ex.scene.objects.size(); ++i)
+        for (const auto& [fv, clause] : m->prior_clause[i]) {
+          const auto cs = static_cast<std::size_t>(clause);
+          const double d = clamped.clause_satisfied[cs] - free.clause_satisfied[cs];
+          if (d != 0.0)
+            grad_alpha[fv.first] +=
+                d * LogPrior(ex.scene.objects[i], fv, binder_options.prior_floor);
+        }
     }
-    ll /= static_cast<double>(examples.size());
+    ll *= scale;
     if (it == 0) s.initial_log_likelihood = ll;
     s.final_log_likelihood = ll;
     if (it == options.iterations) break;
-    for (auto& [key, value] : w.pairs) {
-      const double g = grad[key] / static_cast<double>(examples.size()) -
-                       options.l2 * (value - prior[key]);
-      value += options.learning_rate * g;
-    }
+    auto step = [&](auto& values, auto& grads, const auto& priors) {
+      for (auto& [key, value] : values) {
+        auto p = priors.find(key);
+        if (p == priors.end()) continue;
+        value += options.learning_rate *
+                 (grads[key] * scale - options.l2 * (value - p->second));
+      }
+    };
+    step(w.pairs, grad_w, prior_w);
+    step(w.negative_pairs, grad_u, prior_u);
+    step(w.prior_scale, grad_alpha, prior_alpha);
     s.iterations = it + 1;
   }
   if (summary != nullptr) *summary = s;

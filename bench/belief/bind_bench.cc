@@ -94,6 +94,7 @@ std::vector<Case> Cases(std::uint64_t seed, int count, const GeneratorOptions& g
 struct Score {
   int cases = 0, correct = 0, ambiguous = 0, no_referent = 0;
   double brier = 0.0;
+  double log_loss = 0.0;  // -ln P(true referent), P floored at 1e-12
   std::vector<double> seconds;
   void Add(const Case& c, const BindingResult& r) {
     ++cases;
@@ -104,6 +105,7 @@ struct Score {
       if (p > best) best = p, top = o.id;
       const double y = o.id == c.referent ? 1.0 : 0.0;
       brier += (p - y) * (p - y);
+      if (y == 1.0) log_loss -= std::log(std::max(p, 1e-12));
     }
     if (r.outcome != Outcome::kNoReferent && top == c.referent) ++correct;
     if (r.outcome == Outcome::kAmbiguous) ++ambiguous;
@@ -118,7 +120,23 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-int Evaluate(int count, const std::string& json_path) {
+// The starting point of learning: the naive product in the MLN's terms (w = 0, so a non-referent
+// contributes nothing; e^-u(v,a) = 1 for v = a and e^-3 otherwise, so a referent contributes
+// about P(value = a); prior scale 1). George's +1/-2 start is far from the optimum.
+BindingWeights NaiveStart() {
+  BindingWeights w;
+  for (const auto* values : {&kColours, &kShapes}) {
+    const std::string f = values == &kColours ? "colour" : "shape";
+    for (const auto& v : *values)
+      for (const auto& a : *values) {
+        w.pairs[{f, v, a}] = 0.0;
+        w.negative_pairs[{f, v, a}] = v == a ? 0.0 : 3.0;
+      }
+  }
+  return w;
+}
+
+int Evaluate(int count, const std::string& json_path, bool mcsat) {
   const GeneratorOptions gen;
   // Weights learned from 600 confirmed references of an independent seed.
   const std::vector<Case> train = Cases(2026, 600, gen);
@@ -127,9 +145,9 @@ int Evaluate(int count, const std::string& json_path) {
   WeightLearningSummary ls;
   Timer learn_timer;
   WeightLearningOptions lo;
-  lo.iterations = 150;
+  lo.iterations = 300;
   lo.learning_rate = 2.0;
-  auto learned = LearnBindingWeights({}, lo, examples, {}, &ls);
+  auto learned = LearnBindingWeights({}, lo, examples, NaiveStart(), &ls);
   if (!learned.ok()) {
     fmt::print(stderr, "learning failed: {}\n", learned.status().ToString());
     return 1;
@@ -162,8 +180,11 @@ int Evaluate(int count, const std::string& json_path) {
              count, learn_s, ls.initial_log_likelihood, ls.final_log_likelihood);
   fmt::print("recogniser: kappa {}, sigma {}, confusion {}\n", gen.kappa, gen.sigma,
              gen.confusion);
-  fmt::print("{:<24} {:>9} {:>9} {:>10} {:>11} {:>16}\n", "binder", "top-1", "Brier",
-             "ambiguous", "no-referent", "median µs (n=6)");
+  fmt::print("learned prior scales:");
+  for (const auto& [f, a] : learned->prior_scale) fmt::print(" {} {:.3f}", f, a);
+  fmt::print("\n");
+  fmt::print("{:<24} {:>9} {:>9} {:>9} {:>10} {:>11} {:>16}\n", "binder", "top-1", "Brier",
+             "log-loss", "ambiguous", "no-referent", "median µs (n=6)");
   json::OrderedJson j;
   j["cases"] = count;
   j["seed"] = 7;
@@ -173,27 +194,30 @@ int Evaluate(int count, const std::string& json_path) {
     const Score& s = scores[b];
     const double acc = static_cast<double>(s.correct) / s.cases;
     const double brier = s.brier / s.cases;
+    const double log_loss = s.log_loss / s.cases;
     const double amb = static_cast<double>(s.ambiguous) / s.cases;
     const double none = static_cast<double>(s.no_referent) / s.cases;
     const double med = Median(six[b].seconds) * 1e6;
-    fmt::print("{:<24} {:>9.4f} {:>9.4f} {:>10.4f} {:>11.4f} {:>16.1f}\n", binders[b].first, acc,
-               brier, amb, none, med);
+    fmt::print("{:<24} {:>9.4f} {:>9.4f} {:>9.4f} {:>10.4f} {:>11.4f} {:>16.1f}\n",
+               binders[b].first, acc, brier, log_loss, amb, none, med);
     j["binders"].push_back({{"binder", binders[b].first},
                             {"top1_accuracy", acc},
                             {"brier", brier},
+                            {"log_loss", log_loss},
                             {"ambiguity_rate", amb},
                             {"no_referent_rate", none},
                             {"median_seconds_6_objects", Median(six[b].seconds)}});
   }
   // Exact vs MC-SAT on the first 200 cases (George's 1000 samples after 200 burn-in, and more).
   for (int samples : {1000, 10000}) {
+    if (!mcsat) break;
     MlnBinderOptions o;
     o.samples = samples;
     o.burn_in = 200;
     o.seed = 11;
     MlnBinder sampler(o, *learned);
     double max_diff = 0.0, sum_diff = 0.0;
-    int n = 0, failures = 0;
+    int n = 0, failures = 0, over = 0, worst = -1;
     std::vector<double> secs;
     for (int k = 0; k < std::min(count, 200); ++k) {
       const Case& c = test[static_cast<std::size_t>(k)];
@@ -204,19 +228,28 @@ int Evaluate(int count, const std::string& json_path) {
         continue;
       }
       secs.push_back(m->summary.seconds);
+      bool case_over = false;
       for (const SceneObject& obj : c.scene.objects) {
         const double d = std::abs(e->Probability(obj.id) - m->Probability(obj.id));
-        max_diff = std::max(max_diff, d);
+        if (d > max_diff) max_diff = d, worst = k;
+        case_over = case_over || d > 0.01;
         sum_diff += d;
         ++n;
       }
+      over += case_over ? 1 : 0;
     }
     fmt::print("exact vs MC-SAT ({} samples, 200 burn-in), 200 cases: mean |dP| {:.4f}, max |dP| "
                "{:.4f}, median MC-SAT time {:.2f} ms, failures {}\n",
                samples, n ? sum_diff / n : 0.0, max_diff, Median(secs) * 1e3, failures);
+    if (worst >= 0) {
+      const Case& c = test[static_cast<std::size_t>(worst)];
+      fmt::print("  cases with some |dP| > 0.01: {}; worst: case {} ({} objects, \"{}\")\n", over,
+                 worst, c.scene.objects.size(), c.expression.text);
+    }
     j["mcsat"].push_back({{"samples", samples},
                           {"mean_abs_diff", n ? sum_diff / n : 0.0},
                           {"max_abs_diff", max_diff},
+                          {"cases_over_0_01", over},
                           {"failures", failures}});
   }
   if (!json_path.empty()) {
@@ -225,6 +258,45 @@ int Evaluate(int count, const std::string& json_path) {
       fmt::print(stderr, "{}\n", s.ToString());
       return 1;
     }
+  }
+  return 0;
+}
+
+// MC-SAT settings against exact on the first `count` test cases (George weights): samples x
+// gibbs_sweeps x walk_sweeps, to see where the sampler's error comes from.
+int McSatGrid(int count) {
+  const std::vector<Case> test = Cases(7, count, {});
+  MlnBinder exact;
+  int worst = -1;
+  double worst_d = 0.0;
+  for (int samples : {10000, 40000}) {
+    MlnBinderOptions o;
+    o.samples = samples;
+    o.burn_in = 200;
+    o.seed = 11;
+    MlnBinder sampler(o);
+    double max_diff = 0.0, sum_diff = 0.0;
+    int n = 0;
+    for (int k = 0; k < count; ++k) {
+      if (samples > 10000 && k != worst) continue;
+      const Case& c = test[static_cast<std::size_t>(k)];
+      auto e = exact.Bind(c.scene, c.expression, MlnInference::kExact);
+      auto m = sampler.Bind(c.scene, c.expression, MlnInference::kMcSat);
+      if (!e.ok() || !m.ok()) return 1;
+      for (const SceneObject& obj : c.scene.objects) {
+        const double d = std::abs(e->Probability(obj.id) - m->Probability(obj.id));
+        if (samples > 10000)
+          fmt::print("  {} exact {:.4f} mc-sat {:.4f}\n", obj.id, e->Probability(obj.id),
+                     m->Probability(obj.id));
+        if (d > max_diff) max_diff = d;
+        if (samples == 10000 && d > worst_d) worst_d = d, worst = k;
+        sum_diff += d;
+        ++n;
+      }
+    }
+    fmt::print("samples {}: mean |dP| {:.4f}, max {:.4f} (worst case {})\n", samples,
+               sum_diff / n, max_diff, worst);
+    std::fflush(stdout);
   }
   return 0;
 }
@@ -264,6 +336,7 @@ BENCHMARK(BM_Bind_Naive)->Unit(benchmark::kMicrosecond);
 
 int main(int argc, char** argv) {
   int eval = 0;
+  bool mcsat = true;
   std::string json_path;
   std::vector<char*> rest;
   for (int i = 0; i < argc; ++i) {
@@ -271,13 +344,17 @@ int main(int argc, char** argv) {
       eval = std::atoi(argv[i] + 7);
     } else if (std::strcmp(argv[i], "--eval") == 0) {
       eval = 10000;
+    } else if (std::strcmp(argv[i], "--no-mcsat") == 0) {
+      mcsat = false;
+    } else if (std::strncmp(argv[i], "--mcsat-grid=", 13) == 0) {
+      return curio::belief::McSatGrid(std::atoi(argv[i] + 13));
     } else if (std::strncmp(argv[i], "--eval-json=", 12) == 0) {
       json_path = argv[i] + 12;
     } else {
       rest.push_back(argv[i]);
     }
   }
-  if (eval > 0) return curio::belief::Evaluate(eval, json_path);
+  if (eval > 0) return curio::belief::Evaluate(eval, json_path, mcsat);
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
   benchmark::RunSpecifiedBenchmarks();

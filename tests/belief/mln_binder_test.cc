@@ -33,20 +33,26 @@ Scene RandomScene(Rng& rng, int n) {
 const ReferringExpression kBlueElongated{"the blue elongated object",
                                          {{"colour", "blue"}, {"shape", "elongated"}}};
 
-// With the referent fixed, every feature atom is independent: when feature(o, v) holds, the
-// "=> resolution" clause (w) and the "=> !resolution" clause (-w) give +w if o is the referent
-// and -w if not, so P(referent = o) ∝ Π_v [(1 - p_v) + p_v e^{w}] / [(1 - p_v) + p_v e^{-w}].
+// With the referent fixed, each object's value per feature is one categorical variable with
+// prior ∝ p(v)^alpha; when the value is v, the "=> resolution" clause (w) and the
+// "=> !resolution" clause (u) give -u relative to "value not v" if o is the referent and -w if not
+// (the satisfied clause's weight is missing), so
+// P(referent = o) ∝ Π_constraints [Σ_v q_v e^{-u(v,a)}] / [Σ_v q_v e^{-w(v,a)}].
 std::vector<double> ClosedForm(const Scene& s, const ReferringExpression& e,
                                const BindingWeights& w) {
   std::vector<double> score;
   for (const auto& o : s.objects) {
     double log_l = 0.0;
-    for (const auto& c : e.constraints)
+    for (const auto& c : e.constraints) {
+      double ref = 0.0, other = 0.0, z = 0.0;
       for (const auto& v : s.features.at(c.feature)) {
-        const double p = o.posteriors.at(c.feature).at(v);
-        const double wv = w.Get(c.feature, v, c.value);
-        log_l += std::log((1 - p) + p * std::exp(wv)) - std::log((1 - p) + p * std::exp(-wv));
+        const double q = std::pow(o.posteriors.at(c.feature).at(v), w.PriorScale(c.feature));
+        z += q;
+        ref += q * std::exp(-w.GetNegative(c.feature, v, c.value));
+        other += q * std::exp(-w.Get(c.feature, v, c.value));
       }
+      log_l += std::log(ref / z) - std::log(other / z);
+    }
     score.push_back(std::exp(log_l));
   }
   double z = 0;
@@ -57,8 +63,13 @@ std::vector<double> ClosedForm(const Scene& s, const ReferringExpression& e,
 
 TEST(belief_mln_binder, ExactMatchesTheClosedFormOfTheGeorgeModel) {
   Rng rng(3);
-  MlnBinder binder;
-  for (int k = 0; k < 30; ++k) {
+  BindingWeights learned;  // free u, w and prior scales (as after learning).
+  learned.prior_scale["colour"] = 1.7;
+  learned.pairs[{"colour", "green", "blue"}] = 0.3;
+  learned.negative_pairs[{"colour", "blue", "blue"}] = 0.4;
+  learned.negative_pairs[{"shape", "compact", "elongated"}] = 2.5;
+  for (int k = 0; k < 60; ++k) {
+    const MlnBinder binder({}, k < 30 ? BindingWeights{} : learned);
     const int n = 1 + k % 6;
     Scene s = RandomScene(rng, n);
     auto r = binder.Bind(s, kBlueElongated, MlnInference::kExact);
@@ -71,6 +82,8 @@ TEST(belief_mln_binder, ExactMatchesTheClosedFormOfTheGeorgeModel) {
   }
 }
 
+double Odds(double p) { return p / (1.0 + p); }
+
 TEST(belief_mln_binder, ExactMatchesMlnEnumerationOfTheSameModelText) {
   Rng rng(5);
   MlnBinder binder;
@@ -80,6 +93,7 @@ TEST(belief_mln_binder, ExactMatchesMlnEnumerationOfTheSameModelText) {
     auto r = binder.Bind(s, e, MlnInference::kExact);
     ASSERT_TRUE(r.ok()) << r.status();
     // The same model through the generic engine: text, priors, evidence, exact enumeration.
+    // SetPrior(x) is a unit clause ln(x/(1-x)); x = p/(1+p) gives the binder's ln p.
     auto engine = mln::Engine::FromText(binder.ModelText(s, n), "");
     ASSERT_TRUE(engine.ok()) << engine.status();
     const char* colours[] = {"red", "green", "blue"};
@@ -88,10 +102,10 @@ TEST(belief_mln_binder, ExactMatchesMlnEnumerationOfTheSameModelText) {
       const auto& post = s.objects[static_cast<std::size_t>(i)].posteriors;
       for (int v = 0; v < 3; ++v)  // P0..P2 = colour values (features sorted: colour, shape).
         ASSERT_TRUE(engine->SetPrior(fmt::format("feature(O{},P{})", i + 1, v),
-                                     post.at("colour").at(colours[v])).ok());
+                                     Odds(post.at("colour").at(colours[v]))).ok());
       for (int v = 0; v < 2; ++v)
         ASSERT_TRUE(engine->SetPrior(fmt::format("feature(O{},P{})", i + 1, 3 + v),
-                                     post.at("shape").at(v == 0 ? "compact" : "elongated")).ok());
+                                     Odds(post.at("shape").at(v == 0 ? "compact" : "elongated"))).ok());
     }
     for (int a = 0; a < 5; ++a)
       ASSERT_TRUE(engine->SetEvidence(fmt::format("attribute(A{})", a), a == 0).ok());
@@ -150,7 +164,9 @@ TEST(belief_mln_binder, LearningFromConfirmedReferencesRaisesTheLikelihood) {
   ASSERT_TRUE(w.ok()) << w.status();
   EXPECT_EQ(summary.iterations, 20);
   EXPECT_GT(summary.final_log_likelihood, summary.initial_log_likelihood + 0.05);
-  EXPECT_GT(w->Get("colour", "blue", "blue"), 1.0);  // agreement became more telling.
+  // Agreement became more telling: the referent/non-referent ratio e^{w-u} of blue seen as blue
+  // grew from George's e^2.
+  EXPECT_GT(w->Get("colour", "blue", "blue") - w->GetNegative("colour", "blue", "blue"), 2.0);
   examples[0].referent = "nobody";
   EXPECT_EQ(LearnBindingWeights({}, lo, examples).status().message(),
             "examples[0]: referent \"nobody\" is not in the scene");

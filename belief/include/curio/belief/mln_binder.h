@@ -6,18 +6,22 @@
 // f and attributed value a of the same feature, the weighted rules
 //     w(f,a)   percept(p) ^ feature(p,f) ^ attribute(a) => resolution(p)
 //    -w(f,a)   percept(p) ^ feature(p,f) ^ attribute(a) => !resolution(p)
-// (one weight per pair; George's learned values +1 when f and a agree, -2 when they differ),
-// and the hard rules: at most one resolution, a resolution is an existing percept, a resolution
-// needs at least one constraint, and (unless allow_no_referent) some object is the referent.
-// Perceived distributions enter as priors (unit clauses of weight ln(p/(1-p))), the referring
-// expression as evidence (attribute(a) true for its values, false otherwise). The answer is
-// P(resolution(p)) for every object.
+// (George ties the two weights, +1 when f and a agree, -2 when they differ; learning frees them),
+// and the hard rules: each object has exactly one perceived value per feature, at most one
+// resolution, a resolution is an existing percept, a resolution needs at least one constraint,
+// and (unless allow_no_referent) some object is the referent. Perceived distributions enter as
+// priors of the categorical value (unit clauses of weight alpha·ln p(v), so P(value = v) ∝
+// p(v)^alpha), the referring expression as evidence (attribute(a) true for its values, false
+// otherwise). The answer is P(resolution(p)) for every object.
 //
 // Objects are bound to placeholder constants O1..On (George's PH1..PH6), so one grounding per
 // vocabulary serves every scene of up to n objects; evidence and priors change in place.
 //
 // Inference: exact by conditioning on the resolution atoms (each assignment of them leaves the
-// feature atoms in independent components, each enumerated), or MC-SAT (curio::mln::Infer).
+// feature atoms in independent components, each enumerated), or MC-SAT (curio::mln::Infer) on
+// the same network with the exactly-one constraints also declared as blocks (the referent, and
+// each object's value per feature), so that its block-Gibbs sweeps move the referent from one
+// object to another in one step instead of through SampleSAT alone.
 
 #include <map>
 #include <memory>
@@ -30,19 +34,33 @@
 
 namespace curio::belief {
 
-/// The pair weights w(feature, perceived value, attributed value). Unset pairs get the George
-/// defaults: +1 when the values are equal, -2 otherwise.
+/// The weights of the binding model. Per (feature, perceived value f, attributed value a):
+/// w(f,a) on "... => resolution(p)" and u(f,a) on "... => !resolution(p)"; George ties them
+/// (u = -w, +1 when the values agree, -2 otherwise), which is the default for unset pairs; learning
+/// frees them (then e^-u(f,a) / e^-w(f,a) is the likelihood ratio of the attribute a for a
+/// referent perceived as f). Per feature, the prior scale alpha: the perceived value of an object
+/// is one categorical variable whose prior is p(v)^alpha (alpha = 1: the recogniser's posterior
+/// as it is; learned: its calibration).
 struct BindingWeights {
   double agree = 1.0;
   double disagree = -2.0;
   std::map<std::tuple<std::string, std::string, std::string>, double> pairs;
+  std::map<std::tuple<std::string, std::string, std::string>, double> negative_pairs;
+  std::map<std::string, double> prior_scale;
+  /// w(f, a).
   double Get(const std::string& feature, const std::string& perceived,
              const std::string& attributed) const;
+  /// u(f, a); -w(f, a) unless set.
+  double GetNegative(const std::string& feature, const std::string& perceived,
+                     const std::string& attributed) const;
+  /// alpha of `feature`; 1 unless set.
+  double PriorScale(const std::string& feature) const;
   friend bool operator==(const BindingWeights&, const BindingWeights&) = default;
 };
 json::OrderedJson ToJson(const BindingWeights& w);
 /// {"agree": 1, "disagree": -2, "pairs": [{"feature": "colour", "perceived": "red",
-/// "attributed": "red", "weight": 1.2}, ...]}
+/// "attributed": "red", "weight": 1.2}, ...], "negative_pairs": [... same ...],
+/// "prior_scale": {"colour": 1.8}}; every member optional.
 Result<BindingWeights> BindingWeightsFromJson(const json::Json& j, const Location& where);
 
 enum class MlnInference { kAuto, kExact, kMcSat };
@@ -60,6 +78,11 @@ struct MlnBinderOptions {
   /// and remove MC-SAT's bias (mln.md notes: 0.058 -> 0.015 on a 12-atom model). >= 0.
   double walk_sweeps = 1.0;
   int walk_steps = 10;
+  /// Block-Gibbs sweeps after each MC-SAT step (curio::mln::InferenceOptions::gibbs_sweeps).
+  int gibbs_sweeps = 4;
+  /// Marginals as the mean of P(atom | Markov blanket) over the samples (Rao-Blackwellised,
+  /// curio::mln::InferenceOptions::rao_blackwell) or of the sampled indicators.
+  bool rao_blackwell = true;
   std::uint64_t seed = 0;
   /// Perceived probabilities are clamped to [prior_floor, 1 - prior_floor] before ln(p/(1-p)),
   /// in (0, 0.5).
@@ -127,7 +150,8 @@ struct WeightLearningSummary {
   double final_log_likelihood = 0.0;
 };
 
-/// Discriminative weight learning of the pair weights from confirmed references: gradient
+/// Discriminative weight learning of the pair weights (w and u) and the prior scales from
+/// confirmed references: gradient
 /// ascent on the mean conditional log-likelihood of the confirmed referent, whose gradient for
 /// each ground clause is P(satisfied | referent clamped) - P(satisfied), both exact (the
 /// code-side meaning of George's "cross-modal learning": weights drift towards the
