@@ -172,5 +172,50 @@ TEST(belief_mln_binder, LearningFromConfirmedReferencesRaisesTheLikelihood) {
             "examples[0]: referent \"nobody\" is not in the scene");
 }
 
+TEST(belief_mln_binder, McSatAgreesWithExact) {
+  // Untied weights (the kind learning produces) and a calibrated prior scale; the binder's
+  // MC-SAT runs with block-Gibbs sweeps over the referent and value blocks.
+  BindingWeights w;
+  for (const char* v : {"red", "green", "blue"})
+    for (const char* a : {"red", "green", "blue"}) {
+      w.pairs[{"colour", v, a}] = 0.0;
+      w.negative_pairs[{"colour", v, a}] = std::string(v) == a ? 0.0 : 2.5;
+    }
+  w.prior_scale["colour"] = 2.0;
+  MlnBinderOptions o;
+  o.samples = 5000;
+  o.seed = 3;
+  const MlnBinder binder(o, w);
+  Rng rng(8);
+  for (int n : {2, 4}) {
+    const Scene s = RandomScene(rng, n);
+    const ReferringExpression e{"the blue one", {{"colour", "blue"}}};
+    auto exact = binder.Bind(s, e, MlnInference::kExact);
+    auto mcsat = binder.Bind(s, e, MlnInference::kMcSat);
+    ASSERT_TRUE(exact.ok() && mcsat.ok());
+    EXPECT_EQ(mcsat->summary.inference, "mc-sat");
+    for (const auto& obj : s.objects)
+      EXPECT_NEAR(mcsat->Probability(obj.id), exact->Probability(obj.id), 0.02) << n << obj.id;
+  }
+}
+
+TEST(belief_mln_binder, WeightsJsonRoundTripAndLocatedErrors) {
+  BindingWeights w;
+  w.pairs[{"colour", "red", "red"}] = 0.25;
+  w.negative_pairs[{"colour", "blue", "red"}] = 3.5;
+  w.prior_scale["colour"] = 2.2;
+  const json::Json j = json::Json::parse(ToJson(w).dump());
+  auto back = BindingWeightsFromJson(j, {"w.json", 0, 0, ""});
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(*back, w);
+  EXPECT_DOUBLE_EQ(back->GetNegative("colour", "red", "red"), -0.25);  // untied only where set.
+  EXPECT_DOUBLE_EQ(back->PriorScale("shape"), 1.0);
+  auto bad = BindingWeightsFromJson(json::Json::parse(R"({"prior_scale": {"colour": "x"}})"),
+                                    {"w.json", 0, 0, ""});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().ToString().find("prior_scale.colour"), std::string::npos)
+      << bad.status();
+}
+
 }  // namespace
 }  // namespace curio::belief
