@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdint>
+#include <cctype>
 #include <functional>
 #include <iosfwd>
 #include <map>
@@ -118,8 +119,25 @@ class CommandRegistry {
                         const std::string& help,
                         const std::string& field_name = "") {
     std::map<std::string, E> map(names.begin(), names.end());
-    CLI::Option* opt = app->add_option(flag, field, help)
-                           ->transform(CLI::CheckedTransformer(map, CLI::ignore_case));
+    // The help and the error list the names only (CLI11's CheckedTransformer prints the enum's
+    // values, which for a uint8_t enum are control characters). Names match case-insensitively.
+    std::string listed;
+    for (const auto& [n, v] : map) listed += (listed.empty() ? "" : "|") + n;
+    auto lower = [](std::string t) {
+      for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+      return t;
+    };
+    CLI::Validator names_only(
+        [map, listed, lower](std::string& input) -> std::string {
+          for (const auto& [n, v] : map)
+            if (lower(n) == lower(input)) {
+              input = std::to_string(static_cast<long long>(v));
+              return "";
+            }
+          return "\"" + input + "\" is not one of {" + listed + "}";
+        },
+        "{" + listed + "}");
+    CLI::Option* opt = app->add_option(flag, field, help)->transform(names_only);
     Record(app, opt, field_name, [&field, names]() {
       for (const auto& [n, v] : names)
         if (v == field) return json::OrderedJson(n);
