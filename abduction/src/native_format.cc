@@ -286,7 +286,10 @@ class Parser {
     Rule r;
     const Token start = Peek();
     r.where = Where(start);
-    if (start.kind == Tok::kName && PeekAt(1).kind == Tok::kPunct && PeekAt(1).text == ":") {
+    // A rule name is a plain or a quoted name (WriteNative quotes names like "kb.lisp:3"); a quoted
+    // token never starts a literal, so `'...':` is always a name.
+    if ((start.kind == Tok::kName || start.kind == Tok::kQuoted) && PeekAt(1).kind == Tok::kPunct &&
+        PeekAt(1).text == ":") {
       r.name = Next().text;
       Next();
     } else {
@@ -362,10 +365,32 @@ std::string NativeName(const std::string& s) {
   return "'" + s + "'";
 }
 
+// A variable as a native identifier ([A-Z_][A-Za-z0-9_]*): names that are not plain identifiers
+// (lisp variables may hold any non-space bytes) get '_' + the name with '_' written "__" and every
+// other byte that is not a letter or digit written "_xx" (hex), so the text always reads back.
+std::string NativeVariable(const std::string& name) {
+  bool plain = !name.empty();
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') plain = false;
+  if (plain) return IsNativeVariableName(name) ? name : "_" + name;
+  std::string out = "_";
+  for (char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u)) {
+      out += c;
+    } else if (c == '_') {
+      out += "__";
+    } else {
+      out += fmt::format("_{:02x}", static_cast<unsigned>(u));
+    }
+  }
+  return out;
+}
+
 std::string NativeTerm(const Term& t) {
   switch (t.kind) {
     case Term::Kind::kVariable:
-      return IsNativeVariableName(t.name) ? t.name : "_" + t.name;
+      return NativeVariable(t.name);
     case Term::Kind::kConstant: return NativeName(t.name);
     case Term::Kind::kCompound: {
       std::string s = NativeName(t.name) + "(";
