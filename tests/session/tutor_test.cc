@@ -148,12 +148,15 @@ TEST_F(SimWorldTest, ShowsTheRequestedObjectAndAnswersTheScript) {
   ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "colour", "x")).ok());
   const TutorQuestion& q20 = d.questions[0];
   EXPECT_EQ(Hear(w), AskValueText(q20.concept_name, q20.ref_value));
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q20.referent, q20.concept_name, "x")).ok());
+  // Right answers (a wrong one is corrected first: "No. It is ...", see the next test).
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q20.referent, q20.concept_name,
+                            d.Value(q20.referent, q20.concept_name)))
+                  .ok());
   const TutorQuestion& q22 = d.questions[1];
   EXPECT_EQ(Hear(w), AskValueText("shape", q22.ref_value));
   ASSERT_TRUE(w.Execute(Act(ActionKind::kAskIfValue, "", "type", q22.disambiguator)).ok());
   EXPECT_EQ(Hear(w), "Yes.");
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q22.referent, "shape", "x")).ok());
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q22.referent, "shape", d.Value(q22.referent, "shape"))).ok());
   const TutorQuestion& q26 = d.questions[2];
   EXPECT_EQ(Hear(w), AskValueText("type", q26.ref_value));
   // Pointing at the wrong object first: "No."; at the referent: "Yes.".
@@ -163,10 +166,31 @@ TEST_F(SimWorldTest, ShowsTheRequestedObjectAndAnswersTheScript) {
   ASSERT_TRUE(w.Execute(Act(ActionKind::kPoint, q26.referent)).ok());
   ASSERT_TRUE(w.Execute(Act(ActionKind::kAskIfPoint, q26.referent)).ok());
   EXPECT_EQ(Hear(w), "Yes.");
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q26.referent, "type", "x")).ok());
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q26.referent, "type", d.Value(q26.referent, "type"))).ok());
   for (int i = 0; i < 10 && !w.Finished(); ++i) ASSERT_TRUE(w.Observe().ok());
   EXPECT_TRUE(w.Finished());
   EXPECT_EQ(w.Observe().error().code(), StatusCode::kFailedPrecondition);
+}
+
+TEST_F(SimWorldTest, CorrectsAWrongAnswerBeforeTheNextQuestion) {
+  SimWorld w = Make();
+  for (const char* o : {"o1", "o2"}) {
+    ASSERT_TRUE(w.Execute(Act(ActionKind::kAttend, o)).ok());
+    ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, o, "colour", "x")).ok());
+  }
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kAskForObject, "", "shape", "elongated")).ok());
+  for (int i = 0; i < 10 && w.scene().objects.size() < 3; ++i) ASSERT_TRUE(w.Observe().ok());
+  const ScenarioDraw& d = w.tutor().draw();
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kAttend, "o3")).ok());
+  Hear(w);
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "shape", "x")).ok());
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "colour", "x")).ok());
+  const TutorQuestion& q20 = d.questions[0];
+  EXPECT_EQ(Hear(w), AskValueText(q20.concept_name, q20.ref_value));
+  ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q20.referent, q20.concept_name, "no such value")).ok());
+  const std::string heard = Hear(w);
+  EXPECT_EQ(heard.rfind("No. ", 0), 0u) << heard;
+  EXPECT_NE(heard.find(d.Value(q20.referent, q20.concept_name)), std::string::npos) << heard;
 }
 
 TEST_F(SimWorldTest, AnswerNoiseRate) {
