@@ -18,10 +18,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// One simulated Table 4 session (seed 1), made once per test process.
+/// One simulated Table 4 session (seed 1), made once per test process. ctest runs each case in
+/// its own process, possibly in parallel, so the folder is named after the case.
 const std::string& Simulated() {
   static const std::string dir = [] {
-    const std::string out = testing::FreshDir("replay_sim");
+    const std::string out =
+        testing::FreshDir(std::string("replay_sim_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     SimulateOptions o;
     o.runs = 1;
     o.seed = 1;
