@@ -340,6 +340,11 @@ Status RunRecording(Context& ctx, RunArgs& a) {
   CURIO_ASSIGN_OR_RETURN(agent::Agent robot,
                          agent::Agent::Create(agent::AgentOptions{}, std::move(models), std::move(interpreter)));
 
+  // A run killed while publishing has renamed some journals already: take them back, the
+  // checkpoint still describes them.
+  if (a.resume)
+    for (const char* name : {"trace.jsonl", "perception.jsonl", "gains.csv"})
+      if (!fs::exists(paths.Part(name)) && fs::exists(paths.Of(name))) fs::rename(paths.Of(name), paths.Part(name));
   Output trace, perception, gains;
   CURIO_RETURN_IF_ERROR(trace.Open(paths.Part("trace.jsonl"), from.trace_bytes));
   CURIO_RETURN_IF_ERROR(perception.Open(paths.Part("perception.jsonl"), from.perception_bytes));

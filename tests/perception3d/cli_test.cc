@@ -44,7 +44,9 @@ std::string Slurp(const std::string& path) {
 
 // Runs `curio <args>` (arguments are single-quoted for the shell), capturing stdout and stderr.
 CurioRun Curio(const std::string& args) {
-  const std::string err_path = kOut + "/stderr.txt";
+  // One file per case: ctest runs cases in parallel processes.
+  const std::string err_path =
+      kOut + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".stderr.txt";
   const std::string cmd = std::string("'") + CURIO_BINARY + "' " + args + " 2>'" + err_path + "'";
   CurioRun r;
   FILE* pipe = popen(cmd.c_str(), "r");
