@@ -316,6 +316,14 @@ Status PrepareOut(const RunArgs& a, const Paths& paths) {
     fs::remove_all(paths.Of("snapshots"));
   }
   CURIO_RETURN_IF_ERROR(EnsureDirectory(a.out));
+  // Temporaries of atomic writes cut short by a kill (the targets are intact): remove them.
+  std::error_code ec;
+  for (const char* sub : {"", "models", "snapshots"}) {
+    const fs::path d = sub[0] == '\0' ? paths.out : paths.out / sub;
+    if (!fs::is_directory(d, ec)) continue;
+    for (const auto& e : fs::directory_iterator(d, ec))
+      if (e.path().filename().string().find(".tmp.") != std::string::npos) fs::remove(e.path(), ec);
+  }
   return EnsureDirectory(paths.Of("snapshots"));
 }
 
