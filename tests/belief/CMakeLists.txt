@@ -7,7 +7,7 @@ foreach(name ${BELIEF_TESTS})
 endforeach()
 curio_add_test(NAME belief_mln_binder_test SOURCES mln_binder_test.cc LIBS curio::belief curio::mln)
 if(TARGET curio)
-  curio_add_test(NAME belief_cli_test SOURCES cli_test.cc LIBS curio::belief
+  curio_add_test(NAME belief_cli_test SOURCES cli_test.cc LIBS curio::belief curio::test_support
     LABELS integration)
   target_compile_definitions(belief_cli_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
   add_dependencies(belief_cli_test curio)

@@ -4,13 +4,10 @@
 // --json document (results.bindings[*]: binder, inference, outcome, referent,
 // ambiguous_candidates, candidates[*].object/probability/score; results.nodes/edges/graph).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -18,6 +15,7 @@
 #include "curio/belief/store.h"
 #include "curio/core/file.h"
 #include "curio/core/json.h"
+#include "curio/testing/cli_binary.h"
 
 namespace curio::belief {
 namespace {
@@ -25,52 +23,23 @@ namespace {
 const std::string kData = std::string(CURIO_TEST_DATA_DIR) + "/belief";
 const std::string kOut = std::string(CURIO_TEST_OUTPUT_DIR) + "/belief_cli";
 
-struct CurioRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
+using testing::CliRun;
+using testing::ExpectFailure;
+using testing::Slurp;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// Runs `curio <args>` (arguments quoted with Q), capturing stdout and stderr.
+CliRun Curio(const std::string& args) { return testing::RunBinary(CURIO_BINARY, args, kOut); }
 
-// Runs `curio <args>` through the shell, capturing stdout and stderr.
-CurioRun Curio(const std::string& args) {
-  std::filesystem::create_directories(kOut);
-  const std::string err_path = kOut + "/stderr.txt";
-  const std::string cmd = std::string("'") + CURIO_BINARY + "' " + args + " 2>'" + err_path + "'";
-  CurioRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = Slurp(err_path);
-  return r;
-}
+std::string Q(const std::string& s) { return testing::ShellQuote(s); }
 
-std::string Q(const std::string& s) { return "'" + s + "'"; }
-
-void ExpectFailure(const CurioRun& r, int code, const std::vector<std::string>& in_stderr) {
-  EXPECT_EQ(r.code, code) << r.err;
-  for (const auto& s : in_stderr)
-    EXPECT_NE(r.err.find(s), std::string::npos) << "want \"" << s << "\" in: " << r.err;
-}
-
-json::Json Document(const CurioRun& r) {
+json::Json Document(const CliRun& r) {
   json::Json j = json::Json::parse(r.out, nullptr, false);
   EXPECT_FALSE(j.is_discarded()) << r.out;
   return j;
 }
 
 TEST(belief_cli, BindAllBindersJsonDocument) {
-  const CurioRun r = Curio("--json bind " + Q(kData + "/scene.json") + " --expression " +
+  const CliRun r = Curio("--json bind " + Q(kData + "/scene.json") + " --expression " +
                            Q(kData + "/expression.json") + " --binder all");
   ASSERT_EQ(r.code, 0) << r.err;
   const json::Json j = Document(r);
@@ -101,7 +70,7 @@ TEST(belief_cli, BindAllBindersJsonDocument) {
 }
 
 TEST(belief_cli, BindInlineReferenceTextAndMcSat) {
-  const CurioRun r = Curio("bind " + Q(kData + "/scene.json") +
+  const CliRun r = Curio("bind " + Q(kData + "/scene.json") +
                            " --ref colour=blue,shape=elongated --inference mc-sat --samples 2000");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("3 objects; expression: colour=blue,shape=elongated"), std::string::npos)
@@ -110,7 +79,7 @@ TEST(belief_cli, BindInlineReferenceTextAndMcSat) {
 }
 
 TEST(belief_cli, BindEmptySceneIsNoReferent) {
-  const CurioRun r = Curio("--json bind " + Q(kData + "/scene_empty.json") + " --ref colour=red");
+  const CliRun r = Curio("--json bind " + Q(kData + "/scene_empty.json") + " --ref colour=red");
   ASSERT_EQ(r.code, 0) << r.err;
   const json::Json j = Document(r);
   EXPECT_EQ(j["results"]["bindings"][0]["outcome"], "no-referent");
@@ -173,7 +142,7 @@ std::string WriteSnapshot() {
 
 TEST(belief_cli, BeliefsExportJsonAndDot) {
   const std::string snap = WriteSnapshot();
-  const CurioRun r = Curio("--json beliefs export " + Q(snap));
+  const CliRun r = Curio("--json beliefs export " + Q(snap));
   ASSERT_EQ(r.code, 0) << r.err;
   const json::Json j = Document(r);
   const json::Json& res = j["results"];
@@ -182,7 +151,7 @@ TEST(belief_cli, BeliefsExportJsonAndDot) {
   EXPECT_EQ(res["graph"]["nodes"].size(), res["nodes"].get<std::size_t>());
   EXPECT_EQ(res["graph"]["edges"].size(), res["edges"].get<std::size_t>());
   const std::string dot = kOut + "/snapshot.dot";
-  const CurioRun d = Curio("beliefs export " + Q(snap) + " --format dot -o " + Q(dot));
+  const CliRun d = Curio("beliefs export " + Q(snap) + " --format dot -o " + Q(dot));
   ASSERT_EQ(d.code, 0) << d.err;
   EXPECT_NE(d.out.find("wrote " + dot), std::string::npos) << d.out;
   EXPECT_EQ(Slurp(dot).rfind("digraph", 0), 0u);

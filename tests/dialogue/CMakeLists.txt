@@ -7,4 +7,4 @@ curio_add_test(NAME dialogue_corpus_test SOURCES corpus_test.cc LIBS curio::dial
 # linking every other library into the test.
 curio_add_test(NAME dialogue_cli_test
   SOURCES cli_test.cc ${PROJECT_SOURCE_DIR}/cli/commands/dialogue.cc
-  LIBS curio::dialogue curio::cli_framework fmt::fmt LABELS integration)
+  LIBS curio::dialogue curio::cli_framework curio::test_support fmt::fmt LABELS integration)

@@ -3,33 +3,22 @@
 // document, located errors).
 #include <gtest/gtest.h>
 
-#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curio/cli/app.h"
 #include "curio/core/json.h"
+#include "curio/testing/cli_main.h"
 
 namespace curio::cli {
 void Register_dialogue(CLI::App& app, CommandRegistry& registry);
 namespace {
 
-struct Outcome {
-  int code = 0;
-  std::string out;
-  std::string err;
-};
+using Outcome = testing::MainRun;
 
 Outcome Curio(std::vector<std::string> args) {
-  args.insert(args.begin(), "curio");
-  std::vector<const char*> argv;
-  for (const auto& a : args) argv.push_back(a.c_str());
-  std::ostringstream out, err;
-  Outcome r;
-  r.code = RunMain(static_cast<int>(argv.size()), argv.data(), Register_dialogue, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
+  return testing::RunCurioMain(Register_dialogue, std::move(args));
 }
 
 TEST(dialogueCliParse, PrintsTheLogicalFormAndTheIntention) {
