@@ -89,11 +89,19 @@ class Searcher {
     proven_lb_ = root;
     threshold_ = root;
     next_threshold_ = kInf;
+    // The threshold pass gets a node budget: on a plateau of equal bounds it would otherwise
+    // enumerate every partial proof at the root bound before looking at a dearer one.
+    pass_budget_ = summary_.nodes_expanded + kThresholdPassNodes;
     Recurse(root);
+    pass_budget_ = -1;
     if (stopped()) return;
     const bool enough = static_cast<int>(proofs_.size()) >= o_.k_best;
-    if ((enough && proofs_.back().cost <= root + o_.epsilon) || next_threshold_ == kInf) return;
-    proven_lb_ = next_threshold_;
+    if (abandoned_) {
+      abandoned_ = false;
+    } else {
+      if ((enough && proofs_.back().cost <= root + o_.epsilon) || next_threshold_ == kInf) return;
+      proven_lb_ = next_threshold_;
+    }
     threshold_ = kInf;
     Recurse(root);
   }
@@ -207,6 +215,10 @@ class Searcher {
         summary_.nodes_pruned += static_cast<std::int64_t>(live.size() - i);
         return;  // sorted: every later child is cut too
       }
+      if (pass_budget_ >= 0 && summary_.nodes_expanded >= pass_budget_) {
+        abandoned_ = true;
+        return;
+      }
       if (ch.f > threshold_ + o_.epsilon) {
         next_threshold_ = std::min(next_threshold_, ch.f);
         summary_.nodes_pruned += static_cast<std::int64_t>(live.size() - i);
@@ -215,6 +227,7 @@ class Searcher {
       const bool applied = state_.Apply(o_, ch);
       if (applied) Recurse(ch.f);
       state_.Undo(mark);
+      if (abandoned_) return;
       if (stopped()) {
         frontier_lb_ = std::min(frontier_lb_, ch.f);
         for (std::size_t j = i + 1; j < live.size(); ++j)
@@ -236,6 +249,9 @@ class Searcher {
   Termination stop_ = Termination::kOptimal;
   double frontier_lb_ = kInf;
   double proven_lb_ = 0.0;      // every proof costs at least this (completed IDA* iterations)
+  static constexpr std::int64_t kThresholdPassNodes = 4096;
+  std::int64_t pass_budget_ = -1;  // node count at which the threshold pass gives up (-1: none)
+  bool abandoned_ = false;        // the threshold pass ran out of its budget
   double threshold_ = kInf;     // current IDA* threshold
   double next_threshold_ = kInf;  // least bound cut by the threshold in this iteration
   bool overflow_ = false;

@@ -262,7 +262,8 @@ class State {
   mutable std::vector<std::uint64_t> scratch_once_, scratch_group_;
   mutable std::vector<int> scratch_count_, scratch_fcount_, scratch_clients_, scratch_users_,
       scratch_tmp_, scratch_roots_, scratch_pending_;
-  mutable std::vector<char> scratch_collapse_;
+  mutable std::vector<char> scratch_collapse_, scratch_escape_;
+  mutable std::vector<int> scratch_client_of_, scratch_comp_;
   struct DualClass {
     int q, k;
     double slack;

@@ -199,7 +199,12 @@ void State::Choices(const AbductionOptions& o, std::vector<Choice>& out) const {
     if (g.mode == Mode::kAssume) {
       if (assertion_group) continue;
       out.push_back({ChoiceKind::kJoin, i, kNone, 0.0});
-      if (!r.explained && can_backchain)
+      // Joining an assumed literal that is no dearer and no deeper and backchaining on rule R is
+      // dominated by that literal backchaining on R and this goal joining it: the same literals
+      // and unifications, antecedents no dearer and with as much depth left.
+      const bool dominated = r.fate == Fate::kAssumed && r.mode == Mode::kAssume &&
+                             r.cost <= g.cost && r.depth <= g.depth;
+      if (!r.explained && can_backchain && !dominated)
         for (int ri : rules) out.push_back({ChoiceKind::kJoinBackchain, i, ri, 0.0});
     } else if (assertion_group || r.explained) {  // kAssert
       out.push_back({ChoiceKind::kJoin, i, kNone, 0.0});
@@ -709,13 +714,28 @@ double State::ClientsBound(const std::vector<int>& clients) const {
       }
     }
   }
-  for (int j : clients) {
+  // Clients that could factor only with one another form components (unifiable chains); each
+  // component ends in at least one group that pays: the cheapest member's cost when assumed, or
+  // the classes of a rule one of its members backchains on. A component with a member that could
+  // factor with any other literal (a decided group, a literal a goal could still create, an
+  // assertion) may cost nothing.
+  const int ncl = static_cast<int>(clients.size());
+  scratch_client_of_.assign(goals_.size(), kNone);
+  for (int ci = 0; ci < ncl; ++ci) scratch_client_of_[U(clients[U(ci)])] = ci;
+  scratch_comp_.resize(U(ncl));
+  for (int ci = 0; ci < ncl; ++ci) scratch_comp_[U(ci)] = ci;
+  auto comp_root = [&](int x) {
+    while (scratch_comp_[U(x)] != x) x = scratch_comp_[U(x)] = scratch_comp_[U(scratch_comp_[U(x)])];
+    return x;
+  };
+  scratch_escape_.assign(U(ncl), 0);
+  for (int ci = 0; ci < ncl; ++ci) {
+    const int j = clients[U(ci)];
     const Goal& g = goals_[U(j)];
     const int r = std::max(0, c_.max_depth - g.depth);
-    // Another literal could factor with g: assuming it may cost nothing.
     const bool own = r >= 1 && ((c_.t().reach1[U(g.pred * d1 + r)][U(g.pred / 64)] >> (g.pred % 64)) & 1U);
-    bool sharable = scratch_fcount_[U(g.pred)] - (own ? 1 : 0) > 0;
-    for (int bi = by_pred_start_[U(g.pred)]; bi < by_pred_start_[U(g.pred) + 1] && !sharable; ++bi) {
+    bool escape = scratch_fcount_[U(g.pred)] - (own ? 1 : 0) > 0;
+    for (int bi = by_pred_start_[U(g.pred)]; bi < by_pred_start_[U(g.pred) + 1] && !escape; ++bi) {
       const int i = by_pred_items_[U(bi)];
       if (i == j) continue;
       const Goal& o = goals_[U(i)];
@@ -723,16 +743,42 @@ double State::ClientsBound(const std::vector<int>& clients) const {
       bool ok = true;
       for (int a = 0; a < g.n && ok; ++a)
         ok = Unifiable(lit_args_[U(g.first + a)], lit_args_[U(o.first + a)]);
-      sharable = ok;
+      if (!ok) continue;
+      const int other = scratch_client_of_[U(i)];
+      if (other == kNone) {
+        escape = true;
+      } else {
+        const int a = comp_root(ci);
+        const int b = comp_root(other);
+        if (a != b) scratch_comp_[U(std::max(a, b))] = std::min(a, b);
+      }
     }
-    if (sharable) continue;
-    DualClient client{j, g.cost, 0.0, static_cast<int>(scratch_rules_.size()), 0};
+    if (escape) scratch_escape_[U(comp_root(ci))] = 1;
+  }
+  for (int ci = 0; ci < ncl; ++ci)
+    if (scratch_escape_[U(ci)]) scratch_escape_[U(comp_root(ci))] = 1;
+  // Singletons first, then the components of two or more (their dual takes what the singletons
+  // leave, so the bound never falls below the one without them).
+  std::size_t n_single = 0;
+  for (int pass = 0; pass < 2; ++pass)
+  for (int root = 0; root < ncl; ++root) {
+    if (comp_root(root) != root || scratch_escape_[U(root)]) continue;
+    int members = 0;
+    for (int ci = root; ci < ncl && members < 2; ++ci) members += comp_root(ci) == root ? 1 : 0;
+    if ((members >= 2) != (pass == 1)) continue;
+    DualClient client{clients[U(root)], std::numeric_limits<double>::infinity(), 0.0,
+                      static_cast<int>(scratch_rules_.size()), 0};
     bool free_rule = false;
-    auto key_of = [&](int hp) {
-      const Cell& cell = cells_[U(Find(lit_args_[U(g.first + hp)]))];
-      return cell.kind == Term::Kind::kConstant ? cell.sym : kNone;
-    };
-    if (r >= 1) {
+    for (int ci = root; ci < ncl && !free_rule; ++ci) {
+      if (comp_root(ci) != root) continue;
+      const int j = clients[U(ci)];
+      const Goal& g = goals_[U(j)];
+      client.cap = std::min(client.cap, g.cost);
+      if (c_.max_depth - g.depth < 1) continue;
+      auto key_of = [&](int hp) {
+        const Cell& cell = cells_[U(Find(lit_args_[U(g.first + hp)]))];
+        return cell.kind == Term::Kind::kConstant ? cell.sym : kNone;
+      };
       for (int ri : c_.rules_by_pred[U(g.pred)]) {
         const CRule& rule = c_.rules[U(ri)];
         if (!rule.usable) continue;
@@ -757,6 +803,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
       continue;
     }
     scratch_dual_.push_back(client);
+    if (pass == 0) n_single = scratch_dual_.size();
   }
   const std::size_t n_goal_clients = scratch_dual_.size();
   // The classes whose members may be explained become clients of their own rules.
@@ -846,7 +893,8 @@ double State::ClientsBound(const std::vector<int>& clients) const {
   ascend(n_goal_clients, scratch_dual_.size());
   for (std::size_t ci = n_goal_clients; ci < scratch_dual_.size(); ++ci)
     scratch_classes_[U(~scratch_dual_[ci].goal)].slack = scratch_dual_[ci].v;
-  ascend(0, n_goal_clients);
+  ascend(0, n_single);
+  ascend(n_single, n_goal_clients);
   double total = 0.0;
   for (std::size_t ci = 0; ci < n_goal_clients; ++ci) total += scratch_dual_[ci].v;
   return total;
