@@ -146,6 +146,10 @@ void Register_belief(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(b, "--samples", bind->mln.samples, "MC-SAT samples per chain");
   registry.Bind(b, "--burn-in", bind->mln.burn_in, "MC-SAT burn-in steps");
   registry.Bind(b, "--chains", bind->mln.chains, "MC-SAT chains");
+  registry.Bind(b, "--gibbs-sweeps", bind->mln.gibbs_sweeps,
+                "MC-SAT: block-Gibbs sweeps after each step (0 = pure MC-SAT)");
+  registry.Bind(b, "--walk-sweeps", bind->mln.walk_sweeps,
+                "MC-SAT: SampleSAT moves per step, in sweeps over the free atoms");
   registry.Bind(b, "--margin", bind->mln.ambiguity.margin,
                 "ambiguous when the top two scores differ by less than this");
   registry.BindFlag(b, "--allow-no-referent", bind->mln.allow_no_referent,

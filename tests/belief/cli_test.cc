@@ -76,6 +76,12 @@ TEST(belief_cli, BindInlineReferenceTextAndMcSat) {
   EXPECT_NE(r.out.find("3 objects; expression: colour=blue,shape=elongated"), std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("mln (mc-sat): resolved -> bottle"), std::string::npos) << r.out;
+  // Pure MC-SAT (no Gibbs sweeps) with longer SampleSAT walks reaches the same referent.
+  const CliRun pure = Curio("bind " + Q(kData + "/scene.json") +
+                            " --ref colour=blue,shape=elongated --inference mc-sat --samples 2000"
+                            " --gibbs-sweeps 0 --walk-sweeps 3");
+  ASSERT_EQ(pure.code, 0) << pure.err;
+  EXPECT_NE(pure.out.find("mln (mc-sat): resolved -> bottle"), std::string::npos) << pure.out;
 }
 
 TEST(belief_cli, BindEmptySceneIsNoReferent) {
@@ -112,6 +118,8 @@ TEST(belief_cli, BindUsageErrorsExit64) {
                 64, {"give exactly one of"});
   ExpectFailure(Curio("bind " + Q(kData + "/scene.json") + " --ref colour=red --samples 0"), 64,
                 {"samples"});
+  ExpectFailure(Curio("bind " + Q(kData + "/scene.json") + " --ref colour=red --gibbs-sweeps -1"),
+                64, {"gibbs_sweeps"});
   ExpectFailure(Curio("bind " + Q(kData + "/scene.json") + " --ref colour=red --binder best"),
                 64, {"--binder"});
 }
