@@ -93,6 +93,23 @@ class SimWorldTest : public ::testing::Test {
     }
     return "";
   }
+  /// Plays the script's first part — attend o1 and o2, ask for an elongated object, attend o3 and
+  /// learn about it — up to the tutor's first question (line 20). Returns what the tutor said
+  /// when o3 was attended.
+  static std::string PlayToFirstQuestion(SimWorld& w) {
+    for (const char* o : {"o1", "o2"}) {
+      EXPECT_TRUE(w.Execute(Act(ActionKind::kAttend, o)).ok());
+      EXPECT_TRUE(w.Execute(Act(ActionKind::kUpdate, o, "colour", "x")).ok());
+    }
+    EXPECT_TRUE(w.Execute(Act(ActionKind::kAskForObject, "", "shape", "elongated")).ok());
+    for (int i = 0; i < 10 && w.scene().objects.size() < 3; ++i) EXPECT_TRUE(w.Observe().ok());
+    EXPECT_EQ(w.scene().objects.size(), 3u);
+    EXPECT_TRUE(w.Execute(Act(ActionKind::kAttend, "o3")).ok());
+    std::string told = Hear(w);
+    EXPECT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "shape", "x")).ok());
+    EXPECT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "colour", "x")).ok());
+    return told;
+  }
 };
 
 TEST_F(SimWorldTest, StartsWithOnlyTheFirstObjectInView) {
@@ -134,18 +151,10 @@ TEST_F(SimWorldTest, TakesTheInitiativeWhenTheRobotWaits) {
 
 TEST_F(SimWorldTest, ShowsTheRequestedObjectAndAnswersTheScript) {
   SimWorld w = Make();
-  for (const char* o : {"o1", "o2"}) {
-    ASSERT_TRUE(w.Execute(Act(ActionKind::kAttend, o)).ok());
-    ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, o, "colour", "x")).ok());
-  }
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAskForObject, "", "shape", "elongated")).ok());
-  for (int i = 0; i < 10 && w.scene().objects.size() < 3; ++i) ASSERT_TRUE(w.Observe().ok());
-  ASSERT_EQ(w.scene().objects.size(), 3u);
+  const std::string told = PlayToFirstQuestion(w);
+  ASSERT_FALSE(HasFailure());
   const ScenarioDraw& d = w.tutor().draw();
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAttend, "o3")).ok());
-  EXPECT_EQ(Hear(w), TellThisText(d.request_concept, d.Value("o3", d.request_concept)));
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "shape", "x")).ok());
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "colour", "x")).ok());
+  EXPECT_EQ(told, TellThisText(d.request_concept, d.Value("o3", d.request_concept)));
   const TutorQuestion& q20 = d.questions[0];
   EXPECT_EQ(Hear(w), AskValueText(q20.concept_name, q20.ref_value));
   // Right answers (a wrong one is corrected first: "No. It is ...", see the next test).
@@ -174,17 +183,9 @@ TEST_F(SimWorldTest, ShowsTheRequestedObjectAndAnswersTheScript) {
 
 TEST_F(SimWorldTest, CorrectsAWrongAnswerBeforeTheNextQuestion) {
   SimWorld w = Make();
-  for (const char* o : {"o1", "o2"}) {
-    ASSERT_TRUE(w.Execute(Act(ActionKind::kAttend, o)).ok());
-    ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, o, "colour", "x")).ok());
-  }
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAskForObject, "", "shape", "elongated")).ok());
-  for (int i = 0; i < 10 && w.scene().objects.size() < 3; ++i) ASSERT_TRUE(w.Observe().ok());
+  PlayToFirstQuestion(w);
+  ASSERT_FALSE(HasFailure());
   const ScenarioDraw& d = w.tutor().draw();
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kAttend, "o3")).ok());
-  Hear(w);
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "shape", "x")).ok());
-  ASSERT_TRUE(w.Execute(Act(ActionKind::kUpdate, "o3", "colour", "x")).ok());
   const TutorQuestion& q20 = d.questions[0];
   EXPECT_EQ(Hear(w), AskValueText(q20.concept_name, q20.ref_value));
   ASSERT_TRUE(w.Execute(Act(ActionKind::kAnswerValue, q20.referent, q20.concept_name, "no such value")).ok());
