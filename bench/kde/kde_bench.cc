@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <string>
 
 #include "curio/core/file.h"
@@ -25,35 +26,58 @@ constexpr int kSeeds = 5;
 const char* const kSets[] = {"iris.csv", "wine_data.csv", "breast_cancer.csv"};
 
 // Variants: 0 George's learner defaults (odKDE, diagonal bandwidth, normal-reference pilot),
-// 1 exact bandwidth, 2 reconstructive oKDE compression, 3 two-stage pilot.
+// 1 exact bandwidth, 2 reconstructive oKDE compression, 3 two-stage pilot, 4 the other
+// compression hierarchy (principal split <-> centroid linkage).
 ConceptLearnerOptions BenchOptions(int variant) {
   ConceptLearnerOptions o;
   if (variant == 1) o.kde.bandwidth_method = BandwidthMethod::kExact;
   if (variant == 2) o.discriminative = false;
   if (variant == 3) o.kde.bandwidth_pilot = BandwidthPilot::kTwoStage;
+  if (variant == 4)
+    o.kde.compression_hierarchy =
+        o.kde.compression_hierarchy == CompressionHierarchy::kPrincipalSplit
+            ? CompressionHierarchy::kCentroidLinkage
+            : CompressionHierarchy::kPrincipalSplit;
   return o;
 }
 
-void BM_Uci_OnlineKde(benchmark::State& state) {
-  const std::string path =
-      std::string(CURIO_FIXTURES_DIR) + "/uci/" + kSets[static_cast<std::size_t>(state.range(0))];
+double Mean(const std::vector<double>& v) {
+  return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+double Sd(const std::vector<double>& v) {
+  const double m = Mean(v);
+  double s = 0.0;
+  for (double x : v) s += (x - m) * (x - m);
+  return v.size() > 1 ? std::sqrt(s / static_cast<double>(v.size() - 1)) : 0.0;
+}
+
+// The data set at `path`, or nullopt after SkipWithError.
+std::optional<Dataset> Load(benchmark::State& state, const std::string& path) {
   if (!std::filesystem::exists(path)) {
-    state.SkipWithError(("fixtures absent: " + path).c_str());
-    return;
+    state.SkipWithError(("data absent: " + path).c_str());
+    return std::nullopt;
   }
   Result<Dataset> data = ReadCsvDataset(path);
   if (!data.ok()) {
     state.SkipWithError(data.error().ToString().c_str());
-    return;
+    return std::nullopt;
   }
-  const ConceptLearnerOptions opts = BenchOptions(static_cast<int>(state.range(1)));
+  return std::move(data).value();
+}
+
+// The streaming protocol over `seeds` seeds with the batch baselines on the same split and
+// features (CV batch KDE and Gaussian naive Bayes; with `nearest`, 1-NN and 5-NN too).
+void StreamBench(benchmark::State& state, const Dataset& data, const ConceptLearnerOptions& opts,
+                 int seeds, int pca_dims, bool nearest) {
   for (auto _ : state) {
-    std::vector<double> acc, acc_u, unk, batch, gnb, all_us, wall_us;
+    std::vector<double> acc, acc_u, unk, batch, gnb, nn1, nn5, all_us, wall_us;
     double comps = 0.0;
-    for (int seed = 0; seed < kSeeds; ++seed) {
+    for (int seed = 0; seed < seeds; ++seed) {
       StreamOptions so;
       so.seed = static_cast<std::uint64_t>(seed);
-      Result<StreamResult> r = RunStream(opts, *data, so);
+      so.pca_dims = pca_dims;
+      Result<StreamResult> r = RunStream(opts, data, so);
       if (!r.ok()) {
         state.SkipWithError(r.error().ToString().c_str());
         return;
@@ -65,40 +89,43 @@ void BM_Uci_OnlineKde(benchmark::State& state) {
       wall_us.insert(wall_us.end(), r->update_wall_us.begin(), r->update_wall_us.end());
       comps += std::accumulate(r->components.begin(), r->components.end(), 0.0) /
                static_cast<double>(r->components.size());
-      // Batch baselines on the same split and standardisation.
-      const Split split = StratifiedSplit(data->y, 0.5, so.seed);
-      const Standardizer z = Standardizer::Fit(*data, split.train);
-      std::vector<Eigen::VectorXd> xs;
-      for (const Eigen::VectorXd& x : data->x) xs.push_back(z.Apply(x));
-      const int k = static_cast<int>(data->class_names.size());
-      batch.push_back(BatchKdeAccuracy(xs, data->y, split, k, so.seed));
-      gnb.push_back(GaussianNbAccuracy(xs, data->y, split, k));
+      const Split split = StratifiedSplit(data.y, 0.5, so.seed);
+      const std::vector<Eigen::VectorXd> xs = PrepareFeatures(data, split, so);
+      const int k = static_cast<int>(data.class_names.size());
+      batch.push_back(BatchKdeAccuracy(xs, data.y, split, k, so.seed));
+      gnb.push_back(GaussianNbAccuracy(xs, data.y, split, k));
+      if (nearest) {
+        nn1.push_back(NearestNeighbourAccuracy(xs, data.y, split, k, 1));
+        nn5.push_back(NearestNeighbourAccuracy(xs, data.y, split, k, 5));
+      }
     }
-    auto mean = [](const std::vector<double>& v) {
-      return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-    };
-    auto sd = [&](const std::vector<double>& v) {
-      const double m = mean(v);
-      double s = 0.0;
-      for (double x : v) s += (x - m) * (x - m);
-      return std::sqrt(s / static_cast<double>(v.size() - 1));
-    };
-    state.counters["accuracy"] = mean(acc);
-    state.counters["accuracy_sd"] = sd(acc);
-    state.counters["acc_with_unknown"] = mean(acc_u);
-    state.counters["unknown_rate"] = mean(unk);
-    state.counters["batch_kde_acc"] = mean(batch);
-    state.counters["gnb_acc"] = mean(gnb);
-    state.counters["components_per_class"] = comps / kSeeds;
+    state.counters["accuracy"] = Mean(acc);
+    state.counters["accuracy_sd"] = Sd(acc);
+    state.counters["acc_with_unknown"] = Mean(acc_u);
+    state.counters["unknown_rate"] = Mean(unk);
+    state.counters["batch_kde_acc"] = Mean(batch);
+    state.counters["gnb_acc"] = Mean(gnb);
+    if (nearest) {
+      state.counters["nn1_acc"] = Mean(nn1);
+      state.counters["nn5_acc"] = Mean(nn5);
+    }
+    state.counters["components_per_class"] = comps / seeds;
     state.counters["median_update_us"] = Median(all_us);
-    state.counters["mean_update_us"] = mean(all_us);
+    state.counters["mean_update_us"] = Mean(all_us);
     state.counters["median_update_wall_us"] = Median(wall_us);
-    state.counters["dim"] = data->dim();
+    state.counters["dim"] = pca_dims > 0 ? pca_dims : data.dim();
   }
+}
+
+void BM_Uci_OnlineKde(benchmark::State& state) {
+  const std::optional<Dataset> data = Load(
+      state,
+      std::string(CURIO_FIXTURES_DIR) + "/uci/" + kSets[static_cast<std::size_t>(state.range(0))]);
+  if (data) StreamBench(state, *data, BenchOptions(static_cast<int>(state.range(1))), kSeeds, 0, false);
 }
 // Args: data set (0 iris, 1 wine, 2 breast cancer), variant (see BenchOptions).
 BENCHMARK(BM_Uci_OnlineKde)
-    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3, 4}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
@@ -106,16 +133,8 @@ BENCHMARK(BM_Uci_OnlineKde)
 // "unknown" wins; written as kde_fewshot_<set>.csv in the working directory.
 void BM_FewShot_Uci(benchmark::State& state) {
   const std::string name = kSets[static_cast<std::size_t>(state.range(0))];
-  const std::string path = std::string(CURIO_FIXTURES_DIR) + "/uci/" + name;
-  if (!std::filesystem::exists(path)) {
-    state.SkipWithError(("fixtures absent: " + path).c_str());
-    return;
-  }
-  const Result<Dataset> data = ReadCsvDataset(path);
-  if (!data.ok()) {
-    state.SkipWithError(data.error().ToString().c_str());
-    return;
-  }
+  const std::optional<Dataset> data = Load(state, std::string(CURIO_FIXTURES_DIR) + "/uci/" + name);
+  if (!data) return;
   for (auto _ : state) {
     std::string csv = "shots_per_class,seed,accuracy,accuracy_with_unknown,unknown_rate\n";
     for (int k : {1, 2, 3, 5, 10}) {
@@ -147,6 +166,25 @@ void BM_FewShot_Uci(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FewShot_Uci)->DenseRange(0, 2)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// A further real data set, not in the fixtures: scikit-learn's digits (python3-sklearn, 1797 8x8
+// images, d = 64, 10 classes), same protocol (stratified 50/50, z-scored on the training half, one
+// sample at a time), optionally projected onto the first k principal components of the training
+// half (Args: k, 0 = all 64 pixels; seeds). Batch baselines on the same features in the same run:
+// CV batch KDE, Gaussian naive Bayes, 1-NN and 5-NN.
+void BM_Digits_OnlineKde(benchmark::State& state) {
+  const std::optional<Dataset> data =
+      Load(state, "/usr/lib/python3/dist-packages/sklearn/datasets/data/digits.csv.gz");
+  if (data)
+    StreamBench(state, *data, {}, static_cast<int>(state.range(1)),
+                static_cast<int>(state.range(0)), true);
+}
+BENCHMARK(BM_Digits_OnlineKde)
+    ->Args({16, 5})
+    ->Args({32, 5})
+    ->Args({0, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 // One OnlineKde update on a stream from a standard normal in d dimensions (after 200 warm-up
 // points), exact and diagonal bandwidth.

@@ -4,14 +4,17 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "curio/cli/app.h"
 #include "curio/core/file.h"
+#include "curio/core/json.h"
 #include "curio/kde/concept_learner.h"
 #include "curio/kde/dataset.h"
 #include "curio/kde/evaluation.h"
@@ -28,7 +31,9 @@ struct KdeState {
   kde::CsvOptions csv;
   bool no_standardize = false;
   bool reconstructive = false;
-  std::string data_path, model_path, out_path;
+  std::string data_path, model_path, out_path, checkpoint_path;
+  int checkpoint_every = 25;
+  bool resume = false;
   int seeds = 5;
   std::vector<int> shots = {1, 2, 3, 5, 10};
 };
@@ -101,12 +106,112 @@ Status Prepare(Context& ctx, KdeState& s, kde::Dataset& data) {
   return Status::Ok();
 }
 
+// Checkpoints of `curio kde fit`: first line `curio-kde-fit-checkpoint 1 fnv1a64:<hash of the
+// rest>`, then JSON {fingerprint, position, learner}. The fingerprint hashes the data file, the
+// learner and stream options and the seed: a checkpoint of another fit is refused.
+constexpr const char* kCheckpointMagic = "curio-kde-fit-checkpoint";
+
+Result<std::string> FitFingerprint(const KdeState& s, std::uint64_t seed) {
+  CURIO_ASSIGN_OR_RETURN(std::string data_hash, HashFile(s.data_path));
+  CURIO_ASSIGN_OR_RETURN(ConceptLearner probe, ConceptLearner::Create(s.learner, 1, "class"));
+  const json::Json j = {{"data", data_hash},
+                        {"learner", probe.ToJson()["options"]},
+                        {"seed", seed},
+                        {"test_fraction", s.stream.test_fraction},
+                        {"standardize", s.stream.standardize},
+                        {"label_column", s.csv.label_column}};
+  return Fnv1a64Hex(j.dump());
+}
+
+Status SaveFitCheckpoint(const std::string& path, const std::string& fingerprint, int position,
+                         const ConceptLearner& learner) {
+  const json::Json j = {{"format", "curio.kde.fit_checkpoint"},
+                        {"fingerprint", fingerprint},
+                        {"position", position},
+                        {"learner", learner.ToJson()}};
+  const std::string payload = j.dump() + "\n";
+  return WriteFileAtomically(
+      path, fmt::format("{} 1 fnv1a64:{}\n{}", kCheckpointMagic, Fnv1a64Hex(payload), payload));
+}
+
+struct FitCheckpoint {
+  int position = 0;
+  std::optional<ConceptLearner> learner;
+};
+
+Result<FitCheckpoint> LoadFitCheckpoint(const std::string& path, const std::string& fingerprint) {
+  CURIO_ASSIGN_OR_RETURN(std::string content, ReadFile(path));
+  const Location at{path, 1, 0, ""};
+  const std::size_t nl = content.find('\n');
+  const std::string expected_head = std::string(kCheckpointMagic) + " 1 fnv1a64:";
+  if (nl == std::string::npos || content.compare(0, expected_head.size(), expected_head) != 0)
+    return InvalidData(fmt::format("not a curio kde fit checkpoint (expected \"{}<hash>\")",
+                                   expected_head),
+                       at);
+  const std::string_view payload = std::string_view(content).substr(nl + 1);
+  if (content.substr(expected_head.size(), nl - expected_head.size()) != Fnv1a64Hex(payload))
+    return InvalidData("corrupt or truncated checkpoint: content hash does not match its header",
+                       at);
+  CURIO_ASSIGN_OR_RETURN(json::Json j, json::Parse(payload, path, 2));
+  const Location where{path, 2, 0, ""};
+  CURIO_ASSIGN_OR_RETURN(std::string fp, json::GetString(j, "fingerprint", where));
+  if (fp != fingerprint)
+    return InvalidData("the checkpoint belongs to another fit (different data, options or seed); "
+                       "remove it or run without --resume",
+                       Location{path, 2, 0, "fingerprint"});
+  FitCheckpoint c;
+  CURIO_ASSIGN_OR_RETURN(std::int64_t pos, json::GetInteger(j, "position", where));
+  c.position = static_cast<int>(std::clamp<std::int64_t>(pos, -1, 1 << 30));
+  CURIO_ASSIGN_OR_RETURN(const json::Json* jl, json::Member(j, "learner", where));
+  CURIO_ASSIGN_OR_RETURN(ConceptLearner l,
+                         ConceptLearner::FromJson(*jl, Location{path, 2, 0, "learner"}));
+  c.learner = std::move(l);
+  return c;
+}
+
+// Leftovers of atomic writes cut short by a kill: `<path>.tmp.XXXXXX` next to `path`.
+void RemoveStaleTemporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path p(path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  const std::string prefix = p.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename().string().rfind(prefix, 0) == 0) fs::remove(e.path(), ec);
+}
+
 Status RunFit(Context& ctx, KdeState& s) {
   kde::Dataset data;
   CURIO_RETURN_IF_ERROR(Prepare(ctx, s, data));
   Result<ConceptLearner> learner = ConceptLearner::Create(s.learner, data.dim(), "class");
   if (!learner.ok()) return learner.error();
-  CURIO_ASSIGN_OR_RETURN(kde::StreamResult r, kde::RunStream(s.learner, data, s.stream, &*learner));
+  // Checkpoints (when a model is written): every --checkpoint-every samples, atomically;
+  // --resume continues from the last one and ends with the model of an uninterrupted run.
+  std::string checkpoint_path = s.checkpoint_path;
+  if (checkpoint_path.empty() && !s.model_path.empty()) checkpoint_path = s.model_path + ".checkpoint";
+  if (s.resume && checkpoint_path.empty())
+    return InvalidArgument("--resume needs --model or --checkpoint");
+  if (s.checkpoint_every < 0)
+    return InvalidArgument(fmt::format("--checkpoint-every = {}; must be >= 0", s.checkpoint_every));
+  kde::StreamCheckpoint cp;
+  FitCheckpoint restored;
+  std::string fingerprint;
+  if (!checkpoint_path.empty()) {
+    CURIO_ASSIGN_OR_RETURN(fingerprint, FitFingerprint(s, ctx.seed()));
+    RemoveStaleTemporaries(checkpoint_path);
+    if (!s.model_path.empty()) RemoveStaleTemporaries(s.model_path);
+    if (s.resume && std::filesystem::exists(checkpoint_path)) {
+      CURIO_ASSIGN_OR_RETURN(restored, LoadFitCheckpoint(checkpoint_path, fingerprint));
+      cp.resume = &*restored.learner;
+      cp.position = restored.position;
+    }
+    cp.every = s.checkpoint_every;
+    cp.save = [&](int position, const ConceptLearner& l) {
+      return SaveFitCheckpoint(checkpoint_path, fingerprint, position, l);
+    };
+  }
+  CURIO_ASSIGN_OR_RETURN(kde::StreamResult r,
+                         kde::RunStream(s.learner, data, s.stream, &*learner, &cp));
   std::ostream& out = ctx.out();
   auto& res = ctx.results();
   out << fmt::format("{}: {} samples, {} features, {} classes ({} format)\n", s.data_path,
@@ -131,10 +236,18 @@ Status RunFit(Context& ctx, KdeState& s) {
   out << "models:\n";
   res["models"] = ModelsJson(*learner, out);
   res["knowledge_gaps"] = GapsJson(*learner, out);
+  if (cp.resume != nullptr) {
+    res["resumed_at"] = cp.position;
+    out << fmt::format("resumed from {} after {} samples\n", checkpoint_path, cp.position);
+  }
   if (!s.model_path.empty()) {
     CURIO_RETURN_IF_ERROR(kde::SaveConceptLearner(s.model_path, *learner, r.scaling));
     res["model"] = s.model_path;
     out << "model written to " << s.model_path << "\n";
+  }
+  if (!checkpoint_path.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(checkpoint_path, ec);  // the fit is complete
   }
   return Status::Ok();
 }
@@ -235,6 +348,14 @@ void Register_kde(CLI::App& app, CommandRegistry& registry) {
   BindData(registry, fit, *state);
   BindLearner(registry, fit, *state);
   registry.Bind(fit, "--model", state->model_path, "write the trained model here", "model");
+  registry.Bind(fit, "--checkpoint", state->checkpoint_path,
+                "checkpoint file (default: <model>.checkpoint when --model is given)", "checkpoint");
+  registry.Bind(fit, "--checkpoint-every", state->checkpoint_every,
+                "write a checkpoint every this many learned samples (0 = never)",
+                "checkpoint_every");
+  registry.BindFlag(fit, "--resume", state->resume,
+                    "continue from the checkpoint of an interrupted fit (fresh start when there is "
+                    "none); the model equals an uninterrupted run's", "resume");
   CLI::App* ev = registry.Add(*g, "eval", "Classify every row of a CSV file with a saved model",
                               [state](Context& ctx) { return RunEval(ctx, *state); });
   ev->add_option("model", state->model_path, "model file written by `curio kde fit --model`")->required();

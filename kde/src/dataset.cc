@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -119,6 +121,100 @@ Result<Dataset> ParseHeadered(const std::vector<std::string_view>& lines, const 
   return data;
 }
 
+// Headerless numeric CSV (e.g. scikit-learn's digits.csv.gz): every line a row of numbers, the
+// label in the last column (or column index `label_column`), class names = the label values.
+Result<Dataset> ParseHeaderless(const std::vector<std::string_view>& lines, const std::string& file,
+                                const CsvOptions& options) {
+  Dataset data;
+  data.format = "csv-headerless";
+  const std::size_t fields = text::Split(lines[0], ',').size();
+  std::size_t label = fields - 1;
+  if (!options.label_column.empty()) {
+    const std::optional<long long> c = text::ParseInt(options.label_column);
+    if (!c || *c < 0 || *c >= static_cast<long long>(fields))
+      return InvalidData(fmt::format("label column \"{}\": a file without a header needs a column "
+                                     "index in [0, {})",
+                                     text::Printable(options.label_column), fields),
+                         Location{file, 1, 0, ""});
+    label = static_cast<std::size_t>(*c);
+  }
+  for (std::size_t i = 0; i < fields; ++i)
+    if (i != label) data.feature_names.push_back(fmt::format("feature {}", data.feature_names.size()));
+  std::vector<std::pair<double, std::string>> seen;  // label value -> name, sorted by value below
+  std::vector<double> labels;
+  for (std::size_t li = 0; li < lines.size(); ++li) {
+    const int line = static_cast<int>(li) + 1;
+    if (text::Trim(lines[li]).empty()) continue;
+    const std::vector<std::string_view> f = text::Split(lines[li], ',');
+    if (f.size() != fields)
+      return InvalidData(fmt::format("expected {} fields as in the first line, got {}", fields,
+                                     f.size()),
+                         Location{file, line, 0, ""});
+    Eigen::VectorXd x(static_cast<Eigen::Index>(fields - 1));
+    Eigen::Index j = 0;
+    for (std::size_t i = 0; i < fields; ++i) {
+      if (i == label) continue;
+      const std::optional<double> v = text::ParseDouble(f[i]);
+      if (!v) return BadNumber(file, line, data.feature_names[static_cast<std::size_t>(j)], f[i]);
+      x(j++) = *v;
+    }
+    const std::optional<double> c = text::ParseDouble(f[label]);
+    if (!c) return BadNumber(file, line, "label", f[label]);
+    data.x.push_back(std::move(x));
+    labels.push_back(*c);
+  }
+  std::vector<double> values = labels;
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  for (double v : values) data.class_names.push_back(fmt::format("{}", v));
+  for (double l : labels)
+    data.y.push_back(static_cast<int>(std::lower_bound(values.begin(), values.end(), l) - values.begin()));
+  return data;
+}
+
+bool AllNumbers(const std::vector<std::string_view>& fields) {
+  return std::all_of(fields.begin(), fields.end(),
+                     [](std::string_view f) { return text::ParseDouble(f).has_value(); });
+}
+
+// Inflates a gzip stream (zlib, gzip header detection), refusing more than max_bytes of output.
+Result<std::string> Gunzip(std::string_view in, const std::string& file, std::size_t max_bytes) {
+  z_stream zs{};
+  if (inflateInit2(&zs, 16 + MAX_WBITS) != Z_OK)
+    return IoError("zlib: cannot initialise the decompressor", Location{file, 0, 0, ""});
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  zs.avail_in = static_cast<uInt>(in.size());
+  std::string out;
+  char buf[1 << 16];
+  int rc = Z_OK;
+  while (rc != Z_STREAM_END) {
+    zs.next_out = reinterpret_cast<Bytef*>(buf);
+    zs.avail_out = sizeof buf;
+    rc = inflate(&zs, Z_NO_FLUSH);
+    const bool starved = rc == Z_BUF_ERROR && zs.avail_in == 0;  // input ended mid-stream
+    if (starved || (rc == Z_OK && zs.avail_in == 0 && zs.avail_out != 0)) {
+      inflateEnd(&zs);
+      return InvalidData(fmt::format("truncated gzip data ({} compressed bytes)", in.size()),
+                         Location{file, 0, 0, ""});
+    }
+    if (rc != Z_OK && rc != Z_STREAM_END) {
+      const std::string msg = zs.msg != nullptr ? zs.msg : "truncated stream";
+      inflateEnd(&zs);
+      return InvalidData(fmt::format("corrupt gzip data after {} compressed bytes: {}",
+                                     zs.total_in, msg),
+                         Location{file, 0, 0, ""});
+    }
+    out.append(buf, sizeof buf - zs.avail_out);
+    if (out.size() > max_bytes) {
+      inflateEnd(&zs);
+      return InvalidData(fmt::format("decompressed data exceeds the limit of {} bytes", max_bytes),
+                         Location{file, 0, 0, ""});
+    }
+  }
+  inflateEnd(&zs);
+  return out;
+}
+
 }  // namespace
 
 Result<Dataset> ParseCsvDataset(std::string_view text, const std::string& file,
@@ -130,6 +226,10 @@ Result<Dataset> ParseCsvDataset(std::string_view text, const std::string& file,
   if (head.size() >= 2) {
     const std::optional<long long> n = text::ParseInt(head[0]);
     const std::optional<long long> d = text::ParseInt(head[1]);
+    // A first line of numbers only, as long as the second, is a data row: no header at all.
+    const bool same_width =
+        lines.size() >= 2 && text::Split(lines[1], ',').size() == head.size();
+    if (AllNumbers(head) && same_width) return ParseHeaderless(lines, file, options);
     if (n && d) return ParseUci(lines, file, *n, *d, head);
   }
   return ParseHeadered(lines, file, options);
@@ -139,6 +239,10 @@ Result<Dataset> ReadCsvDataset(const std::string& path, const CsvOptions& option
   ReadFileOptions ro;
   ro.max_bytes = options.max_bytes;
   CURIO_ASSIGN_OR_RETURN(std::string content, ReadFile(path, ro));
+  if (content.size() >= 2 && static_cast<unsigned char>(content[0]) == 0x1f &&
+      static_cast<unsigned char>(content[1]) == 0x8b) {
+    CURIO_ASSIGN_OR_RETURN(content, Gunzip(content, path, options.max_bytes));
+  }
   return ParseCsvDataset(content, path, options);
 }
 

@@ -9,6 +9,8 @@
 #include <numbers>
 #include <numeric>
 
+#include <Eigen/Eigenvalues>
+
 #include <ctime>
 
 #include "curio/core/rng.h"
@@ -142,6 +144,29 @@ double GaussianNbAccuracy(const std::vector<Eigen::VectorXd>& x, const std::vect
   return split.test.empty() ? 0.0 : static_cast<double>(correct) / static_cast<double>(split.test.size());
 }
 
+double NearestNeighbourAccuracy(const std::vector<Eigen::VectorXd>& x, const std::vector<int>& y,
+                                const Split& split, int num_classes, int k) {
+  int correct = 0;
+  std::vector<std::pair<double, int>> dist;
+  for (int r : split.test) {
+    dist.clear();
+    for (int t : split.train)
+      dist.emplace_back((x[static_cast<std::size_t>(r)] - x[static_cast<std::size_t>(t)]).squaredNorm(),
+                        y[static_cast<std::size_t>(t)]);
+    const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 1)), dist.size());
+    if (kk == 0) continue;
+    std::partial_sort(dist.begin(), dist.begin() + static_cast<std::ptrdiff_t>(kk), dist.end());
+    std::vector<int> votes(static_cast<std::size_t>(num_classes), 0);
+    int best = dist[0].second;
+    for (std::size_t i = 0; i < kk; ++i) {
+      const int c = dist[i].second;
+      if (++votes[static_cast<std::size_t>(c)] > votes[static_cast<std::size_t>(best)]) best = c;
+    }
+    correct += best == y[static_cast<std::size_t>(r)];
+  }
+  return split.test.empty() ? 0.0 : static_cast<double>(correct) / static_cast<double>(split.test.size());
+}
+
 NearestColourResult NearestColour(const Eigen::Vector3d& pixel,
                                   const std::vector<ColourPrototype>& prototypes) {
   NearestColourResult r;
@@ -178,25 +203,54 @@ double Median(std::vector<double> v) {
   return m;
 }
 
+std::vector<Eigen::VectorXd> PrepareFeatures(const Dataset& data, const Split& split,
+                                             const StreamOptions& options, InputScaling* scaling) {
+  Standardizer z;
+  if (options.standardize) {
+    z = Standardizer::Fit(data, split.train);
+    if (scaling != nullptr) *scaling = {z.mean, z.sd};
+  } else {
+    z.mean = Eigen::VectorXd::Zero(data.dim());
+    z.sd = Eigen::VectorXd::Ones(data.dim());
+  }
+  std::vector<Eigen::VectorXd> xs;
+  xs.reserve(data.x.size());
+  for (const Eigen::VectorXd& x : data.x) xs.push_back(z.Apply(x));
+  if (options.pca_dims > 0 && options.pca_dims < data.dim() && !split.train.empty()) {
+    // Principal axes of the training rows (covariance eigenvectors, largest first).
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(data.dim());
+    for (int r : split.train) mean += xs[static_cast<std::size_t>(r)];
+    mean /= static_cast<double>(split.train.size());
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(data.dim(), data.dim());
+    for (int r : split.train) {
+      const Eigen::VectorXd dx = xs[static_cast<std::size_t>(r)] - mean;
+      cov.noalias() += dx * dx.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov / static_cast<double>(split.train.size()));
+    const Eigen::MatrixXd basis =
+        es.eigenvectors().rightCols(options.pca_dims).rowwise().reverse().transpose();
+    for (Eigen::VectorXd& x : xs) x = basis * (x - mean);
+  }
+  return xs;
+}
+
 Result<StreamResult> RunStream(const ConceptLearnerOptions& learner_options, const Dataset& data,
-                               const StreamOptions& options, ConceptLearner* trained) {
+                               const StreamOptions& options, ConceptLearner* trained,
+                               const StreamCheckpoint* checkpoint) {
   if (!(options.test_fraction > 0.0 && options.test_fraction < 1.0))
     return InvalidArgument(fmt::format("StreamOptions::test_fraction = {}; must be in (0, 1)",
                                        options.test_fraction));
   if (options.max_per_class < 0)
     return InvalidArgument(fmt::format("StreamOptions::max_per_class = {}; must be >= 0",
                                        options.max_per_class));
+  if (options.pca_dims < 0)
+    return InvalidArgument(
+        fmt::format("StreamOptions::pca_dims = {}; must be >= 0", options.pca_dims));
   if (data.size() == 0) return InvalidArgument("empty data set");
   const Split split = StratifiedSplit(data.y, options.test_fraction, options.seed);
-  Standardizer z;
   StreamResult res;
-  if (options.standardize) {
-    z = Standardizer::Fit(data, split.train);
-    res.scaling = {z.mean, z.sd};
-  } else {
-    z.mean = Eigen::VectorXd::Zero(data.dim());
-    z.sd = Eigen::VectorXd::Ones(data.dim());
-  }
+  const std::vector<Eigen::VectorXd> xs = PrepareFeatures(data, split, options, &res.scaling);
+  const int dim = static_cast<int>(xs.front().size());
   std::vector<int> order = split.train;
   Rng rng(options.seed, 1);
   rng.Shuffle(order);
@@ -207,23 +261,37 @@ Result<StreamResult> RunStream(const ConceptLearnerOptions& learner_options, con
         kept.push_back(r);
     order = std::move(kept);
   }
-  CURIO_ASSIGN_OR_RETURN(ConceptLearner learner, ConceptLearner::Create(learner_options, data.dim(), "class"));
+  CURIO_ASSIGN_OR_RETURN(ConceptLearner learner, ConceptLearner::Create(learner_options, dim, "class"));
   for (const std::string& name : data.class_names) CURIO_RETURN_IF_ERROR(learner.AddValue(name).error());
+  std::size_t start = 0;
+  if (checkpoint != nullptr && checkpoint->resume != nullptr) {
+    if (checkpoint->position < 0 || checkpoint->position > static_cast<int>(order.size()) ||
+        checkpoint->resume->dim() != dim)
+      return InvalidArgument(fmt::format(
+          "checkpoint at sample {} of {} with {} features does not fit this stream ({} features)",
+          checkpoint->position, order.size(), checkpoint->resume->dim(), dim));
+    learner = *checkpoint->resume;
+    start = static_cast<std::size_t>(checkpoint->position);
+  }
   res.train_size = static_cast<int>(order.size());
   res.test_size = static_cast<int>(split.test.size());
-  for (int r : order) {
-    const Eigen::VectorXd x = z.Apply(data.x[static_cast<std::size_t>(r)]);
+  for (std::size_t i = start; i < order.size(); ++i) {
+    const int r = order[i];
+    const Eigen::VectorXd& x = xs[static_cast<std::size_t>(r)];
     const std::string& name = data.class_names[static_cast<std::size_t>(data.y[static_cast<std::size_t>(r)])];
     Timer t;
     const double cpu0 = ThreadCpuSeconds();
     CURIO_RETURN_IF_ERROR(learner.Learn(x, name));
     res.update_us.push_back((ThreadCpuSeconds() - cpu0) * 1e6);
     res.update_wall_us.push_back(t.ElapsedSeconds() * 1e6);
+    const int done = static_cast<int>(i + 1);
+    if (checkpoint != nullptr && checkpoint->every > 0 && checkpoint->save &&
+        done % checkpoint->every == 0 && done < static_cast<int>(order.size()))
+      CURIO_RETURN_IF_ERROR(checkpoint->save(done, learner));
   }
   int correct = 0, correct_u = 0, unknown = 0;
   for (int r : split.test) {
-    const Eigen::VectorXd x = z.Apply(data.x[static_cast<std::size_t>(r)]);
-    CURIO_ASSIGN_OR_RETURN(ConceptPosterior p, learner.Posterior(x));
+    CURIO_ASSIGN_OR_RETURN(ConceptPosterior p, learner.Posterior(xs[static_cast<std::size_t>(r)]));
     int arg = -1;
     double best = -1.0;
     for (std::size_t c = 0; c < p.probabilities.size(); ++c)

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "curio/core/status.h"
+#include "internal.h"
 
 namespace curio::kde {
 
@@ -73,39 +74,77 @@ Mixture Marginal(const Mixture& m, std::span<const int> dims) {
   return out;
 }
 
+namespace internal {
+
+double RobustCholesky(const Eigen::MatrixXd& cov, Eigen::MatrixXd& chol_l) {
+  const Eigen::Index d = cov.rows();
+  Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() != Eigen::Success) {
+    const double ridge = 1e-10 * std::max(cov.trace() / static_cast<double>(d), 1e-300);
+    Eigen::MatrixXd c = cov;
+    c.diagonal().array() += ridge;
+    llt.compute(c);
+    for (double scale = 10.0; llt.info() != Eigen::Success && scale < 1e30; scale *= 100.0) {
+      c.diagonal().array() += ridge * scale;
+      llt.compute(c);
+    }
+  }
+  chol_l = llt.matrixL();
+  double log_det = 0.0;
+  for (Eigen::Index i = 0; i < d; ++i) log_det += 2.0 * std::log(chol_l(i, i));
+  return log_det;
+}
+
+}  // namespace internal
+
 MixtureEvaluator::MixtureEvaluator(const Mixture& m) {
   if (m.empty()) return;
   dim_ = static_cast<int>(m.front().mean.size());
   const double log2pi = std::log(2.0 * std::numbers::pi);
+  means_.reserve(m.size());
+  chol_l_.reserve(m.size());
+  log_norm_.reserve(m.size());
   for (const Gaussian& g : m) {
-    if (!(g.weight > 0.0)) continue;
-    Eigen::LLT<Eigen::MatrixXd> llt(g.cov);
-    if (llt.info() != Eigen::Success) {
-      const double ridge = 1e-10 * std::max(g.cov.trace() / dim_, 1e-300);
-      Eigen::MatrixXd c = g.cov;
-      c.diagonal().array() += ridge;
-      llt.compute(c);
-      for (double scale = 10.0; llt.info() != Eigen::Success && scale < 1e30; scale *= 100.0) {
-        c.diagonal().array() += ridge * scale;
-        llt.compute(c);
-      }
-    }
-    Eigen::MatrixXd l = llt.matrixL();
-    double log_det = 0.0;
-    for (int i = 0; i < dim_; ++i) log_det += 2.0 * std::log(l(i, i));
+    Eigen::MatrixXd l;
+    const double log_det = internal::RobustCholesky(g.cov, l);
     means_.push_back(g.mean);
     chol_l_.push_back(std::move(l));
-    log_norm_.push_back(std::log(g.weight) - 0.5 * dim_ * log2pi - 0.5 * log_det);
+    log_norm_.push_back(g.weight > 0.0
+                            ? std::log(g.weight) - 0.5 * dim_ * log2pi - 0.5 * log_det
+                            : -std::numeric_limits<double>::infinity());
   }
 }
 
 void MixtureEvaluator::LogComponentDensities(const Eigen::VectorXd& x,
                                              std::vector<double>& out) const {
   out.resize(log_norm_.size());
+  thread_local Eigen::VectorXd z;
   for (std::size_t j = 0; j < log_norm_.size(); ++j) {
-    const Eigen::VectorXd z =
-        chol_l_[j].triangularView<Eigen::Lower>().solve(x - means_[j]);
+    z = x - means_[j];
+    chol_l_[j].triangularView<Eigen::Lower>().solveInPlace(z);
     out[j] = log_norm_[j] - 0.5 * z.squaredNorm();
+  }
+}
+
+void MixtureEvaluator::LogComponentDensities(const Eigen::MatrixXd& points,
+                                             Eigen::MatrixXd& out) const {
+  out.resize(points.cols(), static_cast<Eigen::Index>(log_norm_.size()));
+  thread_local Eigen::MatrixXd z;
+  for (std::size_t j = 0; j < log_norm_.size(); ++j) {
+    z = points.colwise() - means_[j];
+    chol_l_[j].triangularView<Eigen::Lower>().solveInPlace(z);
+    out.col(static_cast<Eigen::Index>(j)) =
+        (log_norm_[j] - 0.5 * z.colwise().squaredNorm().array()).transpose();
+  }
+}
+
+void MixtureEvaluator::LogDensities(const Eigen::MatrixXd& points, Eigen::VectorXd& out) const {
+  thread_local Eigen::MatrixXd comps;
+  LogComponentDensities(points, comps);
+  out.resize(points.cols());
+  for (Eigen::Index p = 0; p < points.cols(); ++p) {
+    const double mx = comps.row(p).maxCoeff();
+    out(p) = std::isfinite(mx) ? mx + std::log((comps.row(p).array() - mx).exp().sum()) : mx;
   }
 }
 
@@ -126,48 +165,69 @@ double LogSumExp(std::span<const double> values) {
   return mx + std::log(s);
 }
 
+void UnscentedPoints(const Eigen::VectorXd& mean, const Eigen::MatrixXd& chol_l,
+                     Eigen::MatrixXd& points, Eigen::VectorXd& weights) {
+  const Eigen::Index d = mean.size();
+  const double kappa = std::max(0.0, 3.0 - static_cast<double>(d));
+  const double dk = static_cast<double>(d) + kappa;
+  const Eigen::Index centre = kappa > 0.0 ? 1 : 0;
+  points.resize(d, 2 * d + centre);
+  weights.resize(2 * d + centre);
+  if (centre) {
+    points.col(0) = mean;
+    weights(0) = kappa / dk;
+  }
+  const double s = std::sqrt(dk);
+  for (Eigen::Index k = 0; k < d; ++k) {
+    points.col(centre + 2 * k) = mean + s * chol_l.col(k);
+    points.col(centre + 2 * k + 1) = mean - s * chol_l.col(k);
+    weights(centre + 2 * k) = weights(centre + 2 * k + 1) = 1.0 / (2.0 * dk);
+  }
+}
+
 void SigmaPoints(const Mixture& m, std::vector<Eigen::VectorXd>& points,
                  std::vector<double>& weights) {
   points.clear();
   weights.clear();
+  Eigen::MatrixXd l, pts;
+  Eigen::VectorXd w;
   for (const Gaussian& g : m) {
     if (!(g.weight > 0.0)) continue;
-    const Eigen::Index d = g.mean.size();
-    const double kappa = std::max(0.0, 3.0 - static_cast<double>(d));
-    const double dk = static_cast<double>(d) + kappa;
-    if (kappa > 0.0) {
-      points.push_back(g.mean);
-      weights.push_back(g.weight * kappa / dk);
-    }
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(g.cov);
-    for (Eigen::Index k = 0; k < d; ++k) {
-      const double lam = std::max(0.0, es.eigenvalues()(k));
-      const Eigen::VectorXd off = std::sqrt(dk * lam) * es.eigenvectors().col(k);
-      points.push_back(g.mean + off);
-      weights.push_back(g.weight / (2.0 * dk));
-      points.push_back(g.mean - off);
-      weights.push_back(g.weight / (2.0 * dk));
+    internal::RobustCholesky(g.cov, l);
+    UnscentedPoints(g.mean, l, pts, w);
+    for (Eigen::Index p = 0; p < pts.cols(); ++p) {
+      points.push_back(pts.col(p));
+      weights.push_back(g.weight * w(p));
     }
   }
 }
 
 double UnscentedHellinger(const Mixture& f1, const Mixture& f2) {
-  Mixture f0;
-  f0.reserve(f1.size() + f2.size());
-  for (const Gaussian& g : f1) f0.push_back({0.5 * g.weight, g.mean, g.cov});
-  for (const Gaussian& g : f2) f0.push_back({0.5 * g.weight, g.mean, g.cov});
-  std::vector<Eigen::VectorXd> pts;
-  std::vector<double> w;
-  SigmaPoints(f0, pts, w);
-  const MixtureEvaluator e0(f0), e1(f1), e2(f2);
+  // f0 = (f1 + f2)/2: its components are those of f1 and f2 at half weight, so their Cholesky
+  // factors give the sigma points and f0(x) = (f1(x) + f2(x))/2.
+  const MixtureEvaluator e1(f1), e2(f2);
+  const Mixture* parts[2] = {&f1, &f2};
+  const MixtureEvaluator* evals[2] = {&e1, &e2};
+  Eigen::MatrixXd pts;
+  Eigen::VectorXd u, l1, l2;
   double sum = 0.0;
-  for (std::size_t j = 0; j < pts.size(); ++j) {
-    const double l0 = e0.LogDensity(pts[j]);
-    if (!std::isfinite(l0)) continue;
-    // (sqrt f1 - sqrt f2)^2 / f0 evaluated as (sqrt(f1/f0) - sqrt(f2/f0))^2 to avoid underflow.
-    const double r1 = std::exp(0.5 * (e1.LogDensity(pts[j]) - l0));
-    const double r2 = std::exp(0.5 * (e2.LogDensity(pts[j]) - l0));
-    sum += w[j] * (r1 - r2) * (r1 - r2);
+  for (int s = 0; s < 2; ++s) {
+    for (int j = 0; j < evals[s]->size(); ++j) {
+      const double wj = (*parts[s])[static_cast<std::size_t>(j)].weight;
+      if (!(wj > 0.0)) continue;
+      UnscentedPoints(evals[s]->mean(j), evals[s]->cholesky(j), pts, u);
+      e1.LogDensities(pts, l1);
+      e2.LogDensities(pts, l2);
+      for (Eigen::Index p = 0; p < pts.cols(); ++p) {
+        const double mx = std::max(l1(p), l2(p));
+        if (!std::isfinite(mx)) continue;
+        const double l0 = std::log(0.5) + mx + std::log(std::exp(l1(p) - mx) + std::exp(l2(p) - mx));
+        // (sqrt f1 - sqrt f2)^2 / f0 as (sqrt(f1/f0) - sqrt(f2/f0))^2 to avoid underflow.
+        const double r1 = std::exp(0.5 * (l1(p) - l0));
+        const double r2 = std::exp(0.5 * (l2(p) - l0));
+        sum += 0.5 * wj * u(p) * (r1 - r2) * (r1 - r2);
+      }
+    }
   }
   return std::sqrt(std::abs(0.5 * sum));
 }

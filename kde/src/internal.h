@@ -24,6 +24,14 @@ std::vector<Component> CompressComponents(const std::vector<Component>& comps,
 int RevitaliseComponents(std::vector<Component>& comps, const Eigen::MatrixXd& bandwidth,
                          double threshold);
 
+/// Moment-matched Gaussian of a sample model (Kristan et al. 2011 eq. 6), covariance unbiased by
+/// N/(N-1) for n_eff > 1.
+Gaussian SampleMomentsOf(const std::vector<Component>& comps, double n_eff);
+
+/// Lower Cholesky factor of a covariance, regularised by a growing relative ridge (from
+/// 1e-10 trace/d) when it is not positive definite; returns log |cov| of the factored matrix.
+double RobustCholesky(const Eigen::MatrixXd& cov, Eigen::MatrixXd& chol_l);
+
 /// log N(x; 0, S) for a positive definite S given by its lower Cholesky factor's log-determinant.
 double LogGaussianAtZero(const Eigen::VectorXd& delta, const Eigen::MatrixXd& cov);
 

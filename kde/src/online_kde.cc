@@ -125,12 +125,7 @@ void OnlineKde::SetReferenceCovariance(const Eigen::MatrixXd& cov) {
 }
 
 Gaussian OnlineKde::SampleMoments() const {
-  Mixture m;
-  m.reserve(components_.size());
-  for (const Component& c : components_) m.push_back({c.weight, c.mean, c.cov});
-  Gaussian g = MomentMatch(m);
-  if (n_eff_ > 1.0) g.cov *= n_eff_ / (n_eff_ - 1.0);
-  return g;
+  return internal::SampleMomentsOf(components_, n_eff_);
 }
 
 void OnlineKde::AddPoint(const Eigen::VectorXd& x, double weight, bool allow_shortcut) {
@@ -146,10 +141,15 @@ void OnlineKde::AddPoint(const Eigen::VectorXd& x, double weight, bool allow_sho
     // EM shortcut: absorb x into the closest component if it lies inside its smoothed ellipsoid.
     double best = std::numeric_limits<double>::infinity();
     std::size_t best_i = 0;
+    // Point components share Sigma_i + H = H: one factorisation for all of them.
+    const Eigen::LLT<Eigen::MatrixXd> llt_h(bandwidth_);
     for (std::size_t i = 0; i < components_.size(); ++i) {
-      Eigen::LLT<Eigen::MatrixXd> llt(components_[i].cov + bandwidth_);
-      if (llt.info() != Eigen::Success) continue;
-      const double m2 = llt.matrixL().solve(x - components_[i].mean).squaredNorm();
+      const bool point = components_[i].cov.isZero(0.0);
+      Eigen::LLT<Eigen::MatrixXd> llt;
+      if (!point) llt.compute(components_[i].cov + bandwidth_);
+      const Eigen::LLT<Eigen::MatrixXd>& f = point ? llt_h : llt;
+      if (f.info() != Eigen::Success) continue;
+      const double m2 = f.matrixL().solve(x - components_[i].mean).squaredNorm();
       if (m2 < best) {
         best = m2;
         best_i = i;
@@ -206,6 +206,30 @@ void OnlineKde::AddPoint(const Eigen::VectorXd& x, double weight, bool allow_sho
 }
 
 namespace internal {
+
+// Moment-matched Gaussian of the sample model without copying the components (eq. 6), unbiased by
+// N/(N-1).
+Gaussian SampleMomentsOf(const std::vector<Component>& comps, double n_eff) {
+  const Eigen::Index d = comps.front().mean.size();
+  Gaussian g;
+  g.weight = 0.0;
+  g.mean = Eigen::VectorXd::Zero(d);
+  for (const Component& c : comps) {
+    g.weight += c.weight;
+    g.mean += c.weight * c.mean;
+  }
+  g.mean /= g.weight;
+  g.cov = Eigen::MatrixXd::Zero(d, d);
+  for (const Component& c : comps) {
+    const Eigen::VectorXd dm = c.mean - g.mean;
+    g.cov += (c.weight / g.weight) * c.cov;
+    g.cov.noalias() += (c.weight / g.weight) * dm * dm.transpose();
+  }
+  g.cov = 0.5 * (g.cov + g.cov.transpose());
+  if (n_eff > 1.0) g.cov *= n_eff / (n_eff - 1.0);
+  return g;
+}
+
 namespace {
 
 // The sample model whitened by its own moment-matched covariance, restricted to the non-singular
@@ -221,14 +245,13 @@ struct Whitened {
   Eigen::Index k = 0;
 };
 
-Whitened Whiten(const std::vector<Component>& comps, double n_eff, double singular_eigen_ratio) {
+// `full` = also the whitened covariances (exact method); otherwise only their diagonals. Point
+// components (zero covariance) are not transformed.
+Whitened Whiten(const std::vector<Component>& comps, double n_eff, double singular_eigen_ratio,
+                bool full) {
   Whitened w;
   const Eigen::Index d = comps.front().mean.size();
-  Mixture m;
-  m.reserve(comps.size());
-  for (const Component& c : comps) m.push_back({c.weight, c.mean, c.cov});
-  Gaussian g = MomentMatch(m);
-  if (n_eff > 1.0) g.cov *= n_eff / (n_eff - 1.0);
+  const Gaussian g = SampleMomentsOf(comps, n_eff);
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(g.cov);
   const double lmax = es.eigenvalues()(d - 1);
   std::vector<Eigen::Index> keep;
@@ -245,16 +268,27 @@ Whitened Whiten(const std::vector<Component>& comps, double n_eff, double singul
   const Eigen::MatrixXd t = w.lambda.cwiseSqrt().cwiseInverse().asDiagonal() * w.u.transpose();
   const std::size_t n = comps.size();
   w.mu.resize(n);
-  w.cov.resize(n);
+  if (full) w.cov.resize(n);
   w.cov_diag.resize(n);
   w.zero.resize(n);
   w.alpha.resize(n);
+  Eigen::MatrixXd tc;
   for (std::size_t i = 0; i < n; ++i) {
     w.mu[i] = t * (comps[i].mean - g.mean);
-    w.cov[i] = t * comps[i].cov * t.transpose();
-    w.cov_diag[i] = w.cov[i].diagonal();
-    w.zero[i] = w.cov[i].trace() <= 1e-14;
     w.alpha[i] = comps[i].weight / g.weight;
+    if (comps[i].cov.isZero(0.0)) {
+      w.cov_diag[i] = Eigen::VectorXd::Zero(w.k);
+      if (full) w.cov[i] = Eigen::MatrixXd::Zero(w.k, w.k);
+    } else {
+      tc.noalias() = t * comps[i].cov;
+      if (full) {
+        w.cov[i].noalias() = tc * t.transpose();
+        w.cov_diag[i] = w.cov[i].diagonal();
+      } else {
+        w.cov_diag[i] = tc.cwiseProduct(t).rowwise().sum();
+      }
+    }
+    w.zero[i] = w.cov_diag[i].sum() <= 1e-14;
   }
   return w;
 }
@@ -288,7 +322,10 @@ double Psi4(const Whitened& w, double pilot, BandwidthMethod method) {
       if (!w.zero[j]) a_diag += w.cov_diag[j];
       a_diag = a_diag.cwiseInverse();
       const Eigen::VectorXd av = a_diag.cwiseProduct(delta);
-      log_det_a = a_diag.array().log().sum();
+      // One logarithm of the product (entries are O(1) in whitened space); per-entry logarithms
+      // only if the product leaves the floating-point range.
+      const double prod = a_diag.prod();
+      log_det_a = prod > 1e-280 && prod < 1e280 ? std::log(prod) : a_diag.array().log().sum();
       m2 = delta.dot(av);
       tr_a2 = a_diag.squaredNorm();
       ata_a = av.dot(a_diag.cwiseProduct(av));
@@ -360,7 +397,8 @@ Eigen::MatrixXd PluginBandwidth(const std::vector<Component>& comps,
                                 double low_sample_floor,
                                 Eigen::MatrixXd* null_projector) {
   const Eigen::Index d = comps.front().mean.size();
-  const Whitened w = Whiten(comps, n_eff, singular_eigen_ratio);
+  const Whitened w =
+      Whiten(comps, n_eff, singular_eigen_ratio, method == BandwidthMethod::kExact);
   if (null_projector != nullptr)
     *null_projector = Eigen::MatrixXd::Identity(d, d) - w.u * w.u.transpose();
   if (w.k == 0) return Eigen::MatrixXd::Zero(d, d);
@@ -533,6 +571,9 @@ json::Json OptionsToJson(const OnlineKdeOptions& o) {
       {"em_shortcut", o.em_shortcut},
       {"em_mahalanobis_sq", o.em_mahalanobis_sq},
       {"revitalize", o.revitalize},
+      {"compression_hierarchy",
+       o.compression_hierarchy == CompressionHierarchy::kCentroidLinkage ? "centroid_linkage"
+                                                                         : "principal_split"},
       {"null_regularizer", o.null_regularizer},
       {"ridge_regularizer", o.ridge_regularizer},
       {"singular_eigen_ratio", o.singular_eigen_ratio},
@@ -578,6 +619,20 @@ Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& o
   CURIO_ASSIGN_OR_RETURN(o.em_shortcut, json::GetBool(jo, "em_shortcut", ow));
   CURIO_ASSIGN_OR_RETURN(o.em_mahalanobis_sq, json::GetNumber(jo, "em_mahalanobis_sq", ow));
   CURIO_ASSIGN_OR_RETURN(o.revitalize, json::GetBool(jo, "revitalize", ow));
+  // Files written before the hierarchy was an option used the principal split.
+  o.compression_hierarchy = CompressionHierarchy::kPrincipalSplit;
+  if (jo.contains("compression_hierarchy")) {
+    CURIO_ASSIGN_OR_RETURN(std::string kind, json::GetString(jo, "compression_hierarchy", ow));
+    if (kind == "centroid_linkage") {
+      o.compression_hierarchy = CompressionHierarchy::kCentroidLinkage;
+    } else if (kind != "principal_split") {
+      return InvalidData(
+          fmt::format(
+              "compression_hierarchy \"{}\"; expected \"principal_split\" or \"centroid_linkage\"",
+              text::Printable(kind)),
+          {ow.file, ow.line, ow.column, json::Field(ow.field, "compression_hierarchy")});
+    }
+  }
   CURIO_ASSIGN_OR_RETURN(o.null_regularizer, json::GetNumber(jo, "null_regularizer", ow));
   CURIO_ASSIGN_OR_RETURN(o.ridge_regularizer, json::GetNumber(jo, "ridge_regularizer", ow));
   CURIO_ASSIGN_OR_RETURN(o.singular_eigen_ratio, json::GetNumber(jo, "singular_eigen_ratio", ow));

@@ -7,3 +7,10 @@ endforeach()
 curio_add_test(NAME kde_cli_test
   SOURCES cli_test.cc ${PROJECT_SOURCE_DIR}/cli/commands/kde.cc
   LIBS curio::kde curio::cli_framework fmt::fmt LABELS integration)
+# `curio kde fit` killed with SIGKILL and resumed: needs the real binary.
+if(TARGET curio)
+  curio_add_test(NAME kde_fit_resume_test SOURCES fit_resume_test.cc LIBS curio::core
+    LABELS integration)
+  target_compile_definitions(kde_fit_resume_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
+  add_dependencies(kde_fit_resume_test curio)
+endif()

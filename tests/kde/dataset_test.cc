@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 
+#include "curio/core/file.h"
+
 namespace curio::kde {
 namespace {
 
@@ -62,6 +64,51 @@ TEST(kde_Dataset, ReadsTheUciFixtures) {
   const Result<Dataset> bc = ReadCsvDataset(dir + "/breast_cancer.csv");
   ASSERT_TRUE(bc.ok()) << bc.error();
   EXPECT_EQ(bc->dim(), 30);
+}
+
+TEST(kde_Dataset, HeaderlessNumericCsvTakesTheLastColumnAsLabel) {
+  const std::string path = std::string(CURIO_TEST_OUTPUT_DIR) + "/headerless_good.csv";
+  ASSERT_TRUE(WriteFileAtomically(path, "1.5,2,7\n0.5,1,3\n2.5,0,7\n").ok());
+  const Result<Dataset> d = ReadCsvDataset(path);
+  ASSERT_TRUE(d.ok()) << d.error();
+  EXPECT_EQ(d->format, "csv-headerless");
+  EXPECT_EQ(d->size(), 3);
+  EXPECT_EQ(d->dim(), 2);
+  EXPECT_EQ(d->class_names, (std::vector<std::string>{"3", "7"}));
+  EXPECT_EQ(d->y, (std::vector<int>{1, 0, 1}));
+  EXPECT_DOUBLE_EQ(d->x[0](0), 1.5);
+}
+
+// scikit-learn's bundled digits (python3-sklearn): 1797 8x8 images, gzip-compressed headerless CSV.
+const std::string kDigits = "/usr/lib/python3/dist-packages/sklearn/datasets/data/digits.csv.gz";
+
+TEST(kde_Dataset, ReadsScikitLearnDigitsThroughZlib) {
+  if (!std::filesystem::exists(kDigits))
+    GTEST_SKIP() << "python3-sklearn's digits data absent: " << kDigits;
+  const Result<Dataset> d = ReadCsvDataset(kDigits);
+  ASSERT_TRUE(d.ok()) << d.error();
+  EXPECT_EQ(d->size(), 1797);
+  EXPECT_EQ(d->dim(), 64);
+  ASSERT_EQ(d->class_names.size(), 10u);
+  EXPECT_EQ(d->class_names.front(), "0");
+  EXPECT_EQ(d->class_names.back(), "9");
+  // First image of the file: a zero whose first row of pixels is 0 0 5 13 9 1 0 0.
+  EXPECT_EQ(d->y[0], 0);
+  EXPECT_DOUBLE_EQ(d->x[0](2), 5.0);
+  EXPECT_DOUBLE_EQ(d->x[0](3), 13.0);
+}
+
+TEST(kde_Dataset, TruncatedGzipIsRefusedWithThePath) {
+  if (!std::filesystem::exists(kDigits))
+    GTEST_SKIP() << "python3-sklearn's digits data absent: " << kDigits;
+  const Result<std::string> all = ReadFile(kDigits);
+  ASSERT_TRUE(all.ok());
+  const std::string cut = std::string(CURIO_TEST_OUTPUT_DIR) + "/digits_truncated.csv.gz";
+  ASSERT_TRUE(WriteFileAtomically(cut, all->substr(0, all->size() / 2)).ok());
+  const Result<Dataset> d = ReadCsvDataset(cut);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.error().ToString().find(cut + ": truncated gzip data"), std::string::npos)
+      << d.error();
 }
 
 TEST(kde_Dataset, StratifiedSplitKeepsClassProportionsAndIsSeeded) {

@@ -18,7 +18,7 @@ struct Dataset {
   std::vector<int> y;                      // index into class_names
   std::vector<std::string> class_names;
   std::vector<std::string> feature_names;
-  std::string format;                      // "uci" or "csv"
+  std::string format;                      // "uci", "csv" or "csv-headerless"
   int dim() const { return feature_names.empty() ? 0 : static_cast<int>(feature_names.size()); }
   int size() const { return static_cast<int>(x.size()); }
 };
@@ -28,10 +28,14 @@ struct CsvOptions {
   std::size_t max_bytes = std::size_t{1} << 28;
 };
 
-/// Parses `text` (named `file` in messages). The format is detected from the first line: two
-/// integers followed by class names is the UCI fixture format, anything else a header line.
+/// Parses `text` (named `file` in messages). The format is detected from the first line: numbers
+/// only, as many as on the second line, is a headerless numeric CSV (label = last column, or the
+/// 0-based index in label_column; class names are the label values); two integers followed by
+/// class names is the UCI fixture format; anything else a header line.
 Result<Dataset> ParseCsvDataset(std::string_view text, const std::string& file,
                                 const CsvOptions& options = {});
+/// Reads a file in any of those formats, gzip-compressed or not (detected by the gzip magic bytes;
+/// inflated with zlib, corrupt or truncated streams refused with the path).
 Result<Dataset> ReadCsvDataset(const std::string& path, const CsvOptions& options = {});
 
 /// Stratified split: per class, a seeded shuffle, the first round(n_c * test_fraction) go to test.

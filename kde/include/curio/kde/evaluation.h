@@ -6,6 +6,7 @@
 // time in a seeded order, then the held-out half).
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ double BatchKdeAccuracy(const std::vector<Eigen::VectorXd>& x, const std::vector
                         const Split& split, int num_classes, std::uint64_t seed);
 double GaussianNbAccuracy(const std::vector<Eigen::VectorXd>& x, const std::vector<int>& y,
                           const Split& split, int num_classes);
+/// k-nearest-neighbour vote (Euclidean; of tied classes the one that reached the count first in
+/// order of distance wins).
+double NearestNeighbourAccuracy(const std::vector<Eigen::VectorXd>& x, const std::vector<int>& y,
+                                const Split& split, int num_classes, int k);
 
 /// Nearest-neighbour colour classification (seed 001 §3.3, eq. 3.1): the prototype with the least
 /// squared sum of RGB differences (equivalently the least mean, the sum divided by 3).
@@ -56,6 +61,27 @@ struct StreamOptions {
   double test_fraction = 0.5;
   bool standardize = true;  // z-score with the training half's statistics
   int max_per_class = 0;    // > 0: only the first n training samples of each class (few-shot)
+  // > 0: project the (z-scored) features onto the first pca_dims principal components of the
+  // training half (a batch preprocessing step, for high-dimensional data such as digits, d = 64).
+  int pca_dims = 0;
+};
+
+/// The features RunStream learns from, for every row of `data`: z-scored with the training rows'
+/// statistics (when options.standardize) and projected by their PCA (when options.pca_dims > 0).
+/// `scaling` receives the standardisation (empty when off).
+std::vector<Eigen::VectorXd> PrepareFeatures(const Dataset& data, const Split& split,
+                                             const StreamOptions& options,
+                                             InputScaling* scaling = nullptr);
+
+/// Checkpoints of a stream (`curio kde fit --resume`): `save` is called after every `every`
+/// learned samples with the number learned so far; `resume` (non-null) continues with that learner
+/// after `position` samples of the seeded order. The final learner and predictions equal those of
+/// an uninterrupted run; update timings cover only the samples learned in this run.
+struct StreamCheckpoint {
+  int every = 0;  // 0 = no checkpoints
+  std::function<Status(int position, const ConceptLearner& learner)> save;
+  const ConceptLearner* resume = nullptr;
+  int position = 0;
 };
 
 struct StreamResult {
@@ -75,7 +101,8 @@ struct StreamResult {
 /// Streams the training part into a fresh ConceptLearner (values named as they arrive), then
 /// classifies the test part. InvalidArgument for bad options.
 Result<StreamResult> RunStream(const ConceptLearnerOptions& learner_options, const Dataset& data,
-                               const StreamOptions& options, ConceptLearner* trained = nullptr);
+                               const StreamOptions& options, ConceptLearner* trained = nullptr,
+                               const StreamCheckpoint* checkpoint = nullptr);
 
 double Median(std::vector<double> v);
 

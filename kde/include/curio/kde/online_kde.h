@@ -39,6 +39,14 @@ enum class BandwidthPilot {
               // two-stage direct plug-in (Wand & Jones 1995 §3.6.1; Sheather & Jones 1991).
 };
 
+/// The compression hierarchy cut by best-first compression (compression.cc).
+enum class CompressionHierarchy {
+  kPrincipalSplit,   // top-down two-way splits along the principal axis refined by two-means
+                     // (Kristan et al. 2011 §4, the published oKDE).
+  kCentroidLinkage,  // bottom-up centroid-linkage dendrogram of the component means (Kristan &
+                     // Leonardis 2014 §IV, the published odKDE).
+};
+
 struct OnlineKdeOptions {
   // D_th: local (weighted) unscented Hellinger error of a merged cluster; > 0. Each compression
   // adds up to D_th per cluster and the error accumulates over the stream (docs/kde.md), so the
@@ -56,6 +64,7 @@ struct OnlineKdeOptions {
   bool em_shortcut = false;
   double em_mahalanobis_sq = 2.34;  // squared Mahalanobis radius of that shortcut; > 0.
   bool revitalize = true;           // split components whose detailed model disagrees (§4.3).
+  CompressionHierarchy compression_hierarchy = CompressionHierarchy::kPrincipalSplit;
   // Regulariser (see docs/kde.md): H += null_regularizer^2 * P0 H_ref P0 + ridge^2 * H_ref where
   // H_ref is the Silverman bandwidth of the reference covariance and P0 projects onto the
   // directions in which this model's sample covariance is singular.

@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+// `curio kde fit --model M` killed with SIGKILL at several moments and continued with --resume
+// (killed again while resuming, too) ends with a model file byte-identical to an uninterrupted
+// fit's; a checkpoint of another fit is refused. Runs the real curio binary (fork/exec).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "curio/core/file.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kWine = std::string(CURIO_FIXTURES_DIR) + "/uci/wine_data.csv";
+
+std::string Out(const std::string& name) {
+  const fs::path dir = fs::path(CURIO_TEST_OUTPUT_DIR) / "fit_resume";
+  fs::create_directories(dir);
+  return (dir / name).string();
+}
+
+pid_t Spawn(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<std::string> copy = args;
+    std::vector<char*> argv;
+    std::string bin = CURIO_BINARY;
+    argv.push_back(bin.data());
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (std::freopen("/dev/null", "w", stdout) == nullptr ||
+        std::freopen("/dev/null", "w", stderr) == nullptr)
+      _exit(126);
+    execv(CURIO_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + WTERMSIG(status);
+}
+
+std::vector<std::string> FitArgs(const std::string& model) {
+  return {"kde", "fit", kWine, "--seed", "3", "--model", model, "--checkpoint-every", "4"};
+}
+
+std::string Content(const std::string& path) {
+  auto text = curio::ReadFile(path);
+  return text.ok() ? *text : "<missing: " + text.status().ToString() + ">";
+}
+
+class KdeFitResume : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!fs::exists(kWine)) GTEST_SKIP() << "fixtures absent: " << kWine;
+  }
+};
+
+TEST_F(KdeFitResume, KilledAndResumedFitsWriteTheUninterruptedModel) {
+  const std::string reference = Out("reference.model");
+  fs::remove(reference);
+  ASSERT_EQ(Wait(Spawn(FitArgs(reference))), 0);
+  ASSERT_FALSE(fs::exists(reference + ".checkpoint")) << "a finished fit leaves no checkpoint";
+  int resumed = 0;
+  for (int delay_us : {0, 300, 1000, 3000, 8000}) {
+    const std::string model = Out("killed-" + std::to_string(delay_us) + ".model");
+    const std::string checkpoint = model + ".checkpoint";
+    fs::remove(model);
+    fs::remove(checkpoint);
+    bool done = false;
+    for (int attempt = 0; attempt < 4 && !done; ++attempt) {
+      std::vector<std::string> args = FitArgs(model);
+      const bool resuming = fs::exists(checkpoint);
+      if (resuming) args.push_back("--resume");
+      const pid_t pid = Spawn(args);
+      if (attempt < 2) {
+        // Wait for a new checkpoint, then kill `delay_us` later.
+        std::error_code ec;
+        const auto since = fs::exists(checkpoint, ec) ? fs::last_write_time(checkpoint, ec)
+                                                      : fs::file_time_type::min();
+        while (waitpid(pid, nullptr, WNOHANG) == 0) {
+          if (fs::exists(checkpoint, ec) && fs::last_write_time(checkpoint, ec) != since) break;
+          std::this_thread::sleep_for(std::chrono::microseconds(100));
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+        kill(pid, SIGKILL);
+      }
+      const int rc = Wait(pid);
+      resumed += resuming ? 1 : 0;
+      done = rc == 0 && fs::exists(model);
+      if (!done && rc != 128 + SIGKILL)
+        FAIL() << "curio kde fit exited " << rc << " (delay " << delay_us << " us)";
+    }
+    ASSERT_TRUE(done) << "delay " << delay_us << " us";
+    EXPECT_EQ(Content(model), Content(reference)) << "delay " << delay_us << " us";
+    EXPECT_FALSE(fs::exists(checkpoint));
+  }
+  EXPECT_GE(resumed, 3) << "too few kills landed in the middle of a fit";
+}
+
+TEST_F(KdeFitResume, CheckpointOfAnotherFitIsRefused) {
+  const std::string model = Out("other.model");
+  const std::string checkpoint = model + ".checkpoint";
+  fs::remove(checkpoint);
+  const pid_t pid = Spawn(FitArgs(model));
+  std::error_code ec;
+  while (!fs::exists(checkpoint, ec) && waitpid(pid, nullptr, WNOHANG) == 0)
+    std::this_thread::sleep_for(std::chrono::microseconds(100));
+  kill(pid, SIGKILL);
+  Wait(pid);
+  if (!fs::exists(checkpoint)) GTEST_SKIP() << "the fit ended before its first checkpoint";
+  std::vector<std::string> other = FitArgs(model);
+  other[4] = "4";  // another seed
+  other.push_back("--resume");
+  EXPECT_EQ(Wait(Spawn(other)), 65);
+  EXPECT_TRUE(fs::exists(checkpoint)) << "a refused checkpoint is left in place";
+}
+
+TEST_F(KdeFitResume, ResumeWithoutCheckpointStartsFresh) {
+  const std::string model = Out("fresh.model");
+  fs::remove(model);
+  fs::remove(model + ".checkpoint");
+  std::vector<std::string> args = FitArgs(model);
+  args.push_back("--resume");
+  ASSERT_EQ(Wait(Spawn(args)), 0);
+  const std::string reference = Out("fresh-reference.model");
+  ASSERT_EQ(Wait(Spawn(FitArgs(reference))), 0);
+  EXPECT_EQ(Content(model), Content(reference));
+}
+
+}  // namespace
