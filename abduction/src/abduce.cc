@@ -35,6 +35,7 @@ std::string_view TerminationName(Termination t) {
     case Termination::kTimeLimit: return "time_limit";
     case Termination::kNodeLimit: return "node_limit";
     case Termination::kCancelled: return "cancelled";
+    case Termination::kMemoryLimit: return "memory_limit";
     case Termination::kNoProof: return "no_proof";
   }
   return "?";
@@ -51,6 +52,8 @@ Status AbductionOptions::Validate() const {
         fmt::format("AbductionOptions::time_limit_s = {}; must be >= 0", time_limit_s));
   if (max_nodes < 1)
     return InvalidArgument(fmt::format("AbductionOptions::max_nodes = {}; must be >= 1", max_nodes));
+  if (max_goals < 1)
+    return InvalidArgument(fmt::format("AbductionOptions::max_goals = {}; must be >= 1", max_goals));
   if (!(assertion_cost >= 0.0) || !std::isfinite(assertion_cost))
     return InvalidArgument(
         fmt::format("AbductionOptions::assertion_cost = {}; must be >= 0", assertion_cost));
@@ -123,7 +126,9 @@ class Searcher {
     if (stop_ != Termination::kOptimal) return true;
     if (summary_.nodes_expanded >= o_.max_nodes) {
       stop_ = Termination::kNodeLimit;
-    } else if ((summary_.nodes_expanded & 255) == 0) {
+    } else if (static_cast<std::int64_t>(state_.goals().size()) > o_.max_goals) {
+      stop_ = Termination::kMemoryLimit;
+    } else if ((summary_.nodes_expanded & 15) == 0) {
       if (deadline_.Expired()) stop_ = Termination::kTimeLimit;
       if (o_.progress && !o_.progress(summary_.nodes_expanded, o_.max_nodes, "abduce")) stop_ = Termination::kCancelled;
     }

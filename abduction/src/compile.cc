@@ -326,6 +326,14 @@ Result<Compiled> CompileKb(const KnowledgeBase& kb, int max_depth) {
     }
   }
   for (const Literal& f : kb.facts) AddFact(c, comp, f);
+  for (const Exclusion& x : kb.exclusions) {
+    std::map<std::string, int> vars;
+    Compiled::CExcl cx;
+    cx.a = comp.Convert(x.a, vars);
+    cx.b = comp.Convert(x.b, vars);
+    cx.num_vars = static_cast<int>(vars.size());
+    c.exclusions.push_back(std::move(cx));
+  }
   c.kb_preds = c.PredCount();
   ComputeRuleTables(c);
   ComputeFactTables(c);

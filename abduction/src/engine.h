@@ -112,6 +112,12 @@ struct Compiled {
   std::vector<CLit> facts;
   std::vector<std::vector<int>> facts_by_pred;
   std::vector<CLit> negative;
+  // Mutual exclusions (xor): pattern literals over their own variables 0..num_vars-1.
+  struct CExcl {
+    CLit a, b;
+    int num_vars = 0;
+  };
+  std::vector<CExcl> exclusions;
   // Observations: literals over observation variables (indices into obs_var_names).
   std::vector<CLit> obs;
   std::vector<double> obs_cost;
@@ -221,6 +227,9 @@ class State {
   bool Unify(int a, int b);
   bool Equal(int a, int b) const;
   bool NeqHolds() const;
+  /// No two goals match the two patterns of an exclusion under one binding.
+  bool ExclusionsHold() const;
+  bool Matches(const Goal& g, const CLit& pattern, std::vector<int>& bound) const;
   bool SameLiteral(const Goal& a, const Goal& b) const;
   bool UnifyGoalWith(const Goal& g, const CLit& lit, std::vector<int>& vars);
   bool UnifyGoals(const Goal& a, const Goal& b);

@@ -232,9 +232,31 @@ class Converter {
     if (next + 1 != s.items.size())
       return Error(s.items[next + 1], "(B ...) holds more than one rule");
     const Sexp& body = s.items[next];
-    if (IsForm(body, "xor") || IsForm(body, "unipp") || IsForm(body, "nil"))
-      return Unsupported(fmt::format("constraint \"({}\" is not supported", body.items[0].atom),
-                         Where(body));
+    if (IsForm(body, "xor")) {
+      // Phillip kb.cpp insert_inconsistency: exactly two non-equality literals.
+      if (body.items.size() != 3)
+        return Error(body, fmt::format("(xor ...) takes exactly two literals, got {}",
+                                       body.items.size() - 1));
+      Exclusion x;
+      x.where = Where(s);
+      CURIO_ASSIGN_OR_RETURN(x.a, ConvertLiteral(body.items[1], nullptr));
+      CURIO_ASSIGN_OR_RETURN(x.b, ConvertLiteral(body.items[2], nullptr));
+      if (x.a.IsBuiltin() || x.b.IsBuiltin())
+        return Error(body, "(xor ...) literals cannot be equalities");
+      kb.exclusions.push_back(std::move(x));
+      return Status::Ok();
+    }
+    if (IsForm(body, "unipp"))
+      // Phillip postpones such a unification while building its proof graph until another
+      // unification can equate the '*' arguments: an order-dependent pruning of the candidates,
+      // not a constraint on proofs with a cost meaning curio could honour exactly.
+      return Unsupported(
+          "(unipp ...) unification postponement is not supported: Phillip applies it while "
+          "building its candidate graph (a search-order heuristic), not as a constraint on "
+          "proofs; remove it, or express the intended restriction with (xor ...) or (!= x y)",
+          Where(body));
+    if (IsForm(body, "nil"))
+      return Unsupported("constraint \"(nil\" is not supported", Where(body));
     if (!IsForm(body, "=>") || body.items.size() != 3)
       return Error(body, "expected (=> antecedents consequents)");
     Rule r;
@@ -365,6 +387,9 @@ Result<std::string> WriteLisp(const Document& doc, bool allow_lossy) {
     if (r.head.size() > 1) rhs = "(^ " + rhs + ")";
     out += "(B (name " + r.name + ") (=> " + lhs + " " + rhs + "))\n";
   }
+  for (const Exclusion& x : doc.kb.exclusions)
+    out += "(B (xor " + internal::LispLiteral(x.a, std::nullopt, lossy) + " " +
+           internal::LispLiteral(x.b, std::nullopt, lossy) + "))\n";
   if (!doc.kb.facts.empty()) lossy = true;
   for (const Problem& p : doc.problems) {
     if (!p.facts.empty() || !p.negative_facts.empty()) lossy = true;

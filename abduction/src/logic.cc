@@ -135,6 +135,13 @@ Status KnowledgeBase::Validate() const {
     if (!f.IsGround()) return InvalidData("fact " + f.ToString() + ": facts must be ground");
     CURIO_RETURN_IF_ERROR(arity.Use(f, {}, "fact " + f.ToString()));
   }
+  for (const Exclusion& x : exclusions) {
+    const std::string what = fmt::format("xor {} {}", x.a.ToString(), x.b.ToString());
+    for (const Literal* l : {&x.a, &x.b}) {
+      if (l->IsBuiltin()) return InvalidData(what + ": built-ins cannot be excluded", x.where);
+      CURIO_RETURN_IF_ERROR(arity.Use(*l, x.where, what));
+    }
+  }
   return Status::Ok();
 }
 

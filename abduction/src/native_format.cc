@@ -182,6 +182,17 @@ class Parser {
             current->facts.push_back(std::move(lit));
           }
         }
+      } else if (t.kind == Tok::kName && t.text == "xor" && PeekAt(1).kind != Tok::kPunct) {
+        Next();
+        Exclusion x;
+        x.where = Where(t);
+        CURIO_ASSIGN_OR_RETURN(x.a, ParseAtom());
+        CURIO_RETURN_IF_ERROR(Expect(","));
+        CURIO_ASSIGN_OR_RETURN(x.b, ParseAtom());
+        CURIO_RETURN_IF_ERROR(Expect("."));
+        if (x.a.IsBuiltin() || x.b.IsBuiltin())
+          return Error(t, "xor literals cannot be built-ins");
+        doc.kb.exclusions.push_back(std::move(x));
       } else {
         CURIO_ASSIGN_OR_RETURN(Rule r, ParseRule());
         doc.kb.rules.push_back(std::move(r));
@@ -448,6 +459,8 @@ std::string WriteNativeText(const Document& doc) {
     out += ".\n";
   }
   for (const Literal& f : doc.kb.facts) out += "fact " + NativeLiteral(f) + ".\n";
+  for (const Exclusion& x : doc.kb.exclusions)
+    out += "xor " + NativeLiteral(x.a) + ", " + NativeLiteral(x.b) + ".\n";
   for (const Problem& p : doc.problems) {
     out += "problem " + NativeName(p.name) + ".\n";
     for (const Literal& f : p.facts) out += "fact " + NativeLiteral(f) + ".\n";

@@ -128,6 +128,42 @@ bool State::NeqHolds() const {
   return true;
 }
 
+bool State::Matches(const Goal& g, const CLit& pattern, std::vector<int>& bound) const {
+  if (g.pred != pattern.pred) return false;
+  for (int i = 0; i < g.n; ++i) {
+    const int cell = lit_args_[U(g.first + i)];
+    const CTerm& t = pattern.args[U(i)];
+    if (t.kind == Term::Kind::kVariable) {
+      int& b = bound[U(t.var)];
+      if (b == kNone) {
+        b = cell;
+      } else if (!Equal(b, cell)) {
+        return false;
+      }
+    } else if (!GroundEquals(cell, t)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Equalities only grow along a path of the search, so a violated exclusion stays violated.
+bool State::ExclusionsHold() const {
+  if (c_.exclusions.empty()) return true;
+  std::vector<int> bound;
+  const int n = static_cast<int>(goals_.size());
+  for (const Compiled::CExcl& x : c_.exclusions)
+    for (int i = 0; i < n; ++i) {
+      if (goals_[U(i)].pred != x.a.pred) continue;
+      for (int j = 0; j < n; ++j) {
+        if (j == i || goals_[U(j)].pred != x.b.pred) continue;
+        bound.assign(U(x.num_vars), kNone);
+        if (Matches(goals_[U(i)], x.a, bound) && Matches(goals_[U(j)], x.b, bound)) return false;
+      }
+    }
+  return true;
+}
+
 bool State::UnifyGoalWith(const Goal& g, const CLit& lit, std::vector<int>& vars) {
   for (int i = 0; i < g.n; ++i) {
     const int t = Materialise(lit.args[U(i)], vars);
@@ -181,7 +217,7 @@ bool State::Init() {
     goals_.push_back(g);
   }
   for (int i = static_cast<int>(goals_.size()) - 1; i >= 0; --i) agenda_.push_back(i);
-  return NeqHolds();
+  return NeqHolds() && ExclusionsHold();
 }
 
 void State::Choices(const AbductionOptions& o, std::vector<Choice>& out) const {
@@ -343,7 +379,7 @@ bool State::Apply(const AbductionOptions& o, const Choice& ch) {
       break;
   }
   (void)o;
-  return ok && NeqHolds();
+  return ok && NeqHolds() && ExclusionsHold();
 }
 
 // Admissible bound = (a) + (b) + (c):

@@ -135,8 +135,46 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unterminated_quote.abd", 1, 7, "unterminated quoted name (missing ')"},
         BadCase{"variable_literal.abd", 2, 5,
                 "expected a literal, got the variable X (predicates start with a lower-case "
-                "letter)"},
-        BadCase{"xor.lisp", 1, 13, "constraint \"(xor\" is not supported"}));
+                "letter)"}));
+
+// Phillip's (xor a b) is a mutual exclusion; (unipp ...) is refused with its location.
+TEST(abduction_Format, XorIsReadAndWrittenUnippIsRefused) {
+  const std::string path = std::string(CURIO_TEST_DATA_DIR) + "/abduction/bad/xor.lisp";
+  Result<Document> d = ReadDocument(path);  // (B (name n) (xor (p x) (q x)))
+  ASSERT_TRUE(d.ok()) << d.error();
+  ASSERT_EQ(d->kb.exclusions.size(), 1u);
+  EXPECT_EQ(d->kb.exclusions[0].a.ToString(), "p(x)");
+  EXPECT_EQ(d->kb.exclusions[0].b.ToString(), "q(x)");
+  EXPECT_EQ(d->kb.exclusions[0].where.line, 1);
+  // Round trips through both formats.
+  Result<std::string> lisp = WriteLisp(*d);
+  ASSERT_TRUE(lisp.ok()) << lisp.error();
+  EXPECT_NE(lisp->find("(B (xor (p x) (q x)))"), std::string::npos) << *lisp;
+  Result<Document> back = ParseDocument(*lisp, "x.lisp");
+  ASSERT_TRUE(back.ok()) << back.error();
+  EXPECT_EQ(back->kb.exclusions, d->kb.exclusions);
+  Result<Document> native = ParseDocument(WriteNative(*d), "x.abd", Syntax::kNative);
+  ASSERT_TRUE(native.ok()) << native.error();
+  ASSERT_EQ(native->kb.exclusions.size(), 1u);
+  EXPECT_EQ(native->kb.exclusions[0].a.predicate, "p");
+
+  Result<Document> three = ParseDocument("(B (xor (p x) (q x) (r x)))\n", "k.lisp");
+  ASSERT_FALSE(three.ok());
+  EXPECT_EQ(three.error().message(), "(xor ...) takes exactly two literals, got 3");
+  EXPECT_EQ(three.error().location().column, 4);
+  Result<Document> arity = ParseDocument("(B (xor (p x) (p x y)))\n", "k.lisp");
+  ASSERT_FALSE(arity.ok());
+  EXPECT_NE(arity.error().message().find("arity"), std::string::npos) << arity.error();
+  Result<Document> unipp = ParseDocument("\n(B (unipp (nsubj * .)))\n", "k.lisp");
+  ASSERT_FALSE(unipp.ok());
+  EXPECT_EQ(unipp.error().code(), StatusCode::kUnsupported);
+  EXPECT_EQ(unipp.error().location().line, 2);
+  EXPECT_EQ(unipp.error().location().column, 4);
+  EXPECT_NE(unipp.error().message().find("unification postponement"), std::string::npos);
+  Result<Document> bad_native = ParseDocument("xor p(X) q(X).\n", "k.abd", Syntax::kNative);
+  ASSERT_FALSE(bad_native.ok());
+  EXPECT_EQ(bad_native.error().location().line, 1);
+}
 
 TEST(abduction_BadInput, ObservationArityClashIsReportedByAbduce) {
   Result<Document> d = ParseDocument("r1: p(X) -> q(X).\nproblem z.\nobs q(a, b).\n", "k.abd");

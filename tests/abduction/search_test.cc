@@ -14,6 +14,7 @@ namespace {
 
 using testing::Assumed;
 using testing::Parse;
+using testing::RandomKb;
 using testing::Solve;
 
 TEST(abduction_Search, AssumesObservationsWithoutRules) {
@@ -134,6 +135,86 @@ TEST(abduction_Search, TimeLimitReturnsBestSoFarNotOptimal) {
   }
 }
 
+TEST(abduction_Search, XorExcludesTheFactoringThatNeedsBothLiterals) {
+  // Phillip's toy KB with its (xor (sick x) (kill y x)). Without the exclusion: die(J) by
+  // kill(y, J) factored with the observed kill (5) and cough(J) by sick(J) (0.5 * 20) = 15. With
+  // it, sick(J) may not meet kill(K, J): cough(J) is assumed (20), 25 in all.
+  const char* kb =
+      "(B (name kill_die) (=> (kill x y) (die y)))\n"
+      "(B (name sick_die) (=> (sick x) (die x)))\n"
+      "(B (name cough_sick) (=> (sick x :0.5) (cough x)))\n"
+      "(B (name sick_xor_kill) (xor (sick x) (kill y x)))\n"
+      "(O (name o) (^ (die J :20) (cough J :20) (kill K J :5)))\n";
+  Document d = Parse(kb, Syntax::kLisp);
+  ASSERT_EQ(d.kb.exclusions.size(), 1u);
+  AbductionResult r = Solve(d, 2);
+  ASSERT_TRUE(r.summary.proven_optimal);
+  EXPECT_NEAR(r.proofs[0].cost, 25.0, 1e-9);
+  for (const ProofNode& n : r.proofs[0].nodes) EXPECT_NE(n.literal.predicate, "sick");
+  d.kb.exclusions.clear();
+  AbductionResult free = Solve(d, 2);
+  EXPECT_NEAR(free.proofs[0].cost, 15.0, 1e-9);
+  // Enumeration respects the exclusion too.
+  d = Parse(kb, Syntax::kLisp);
+  AbductionOptions o;
+  o.max_depth = 2;
+  Result<std::vector<Proof>> all = EnumerateAllProofs(o, d.kb, d.problems[0]);
+  ASSERT_TRUE(all.ok());
+  EXPECT_NEAR(all->front().cost, 25.0, 1e-9);
+}
+
+// #12: a pathological KB — every predicate explains every other (deep cycles), several rules per
+// predicate (branching), observations over variables that can all unify, depth 64; with weights
+// summing below 1 every backchain looks cheaper than assuming, so the search dives — stops
+// cleanly: within the time limit, or at the goal cap that bounds the search's memory.
+std::string PathologicalKb(const std::string& weight) {
+  std::string kb;
+  for (int p = 0; p < 6; ++p)
+    for (int q = 0; q < 6; ++q)
+      kb += "c" + std::to_string(p) + "_" + std::to_string(q) + ": p" + std::to_string(q) +
+            "(X, Y)^" + weight + ", p" + std::to_string((q + 1) % 6) + "(Y, Z)^" + weight + " -> p" + std::to_string(p) +
+            "(X, Y).\n";
+  for (int i = 0; i < 30; ++i)
+    kb += "obs p" + std::to_string(i % 6) + "(A" + std::to_string(i) + ", A" +
+          std::to_string(i + 1) + ") : 10.\n";
+  return kb;
+}
+
+TEST(abduction_Search, PathologicalKbStopsAtTheTimeLimitWithBestSoFar) {
+  Document d = Parse(PathologicalKb("0.5"));
+  AbductionOptions o;
+  o.max_depth = 64;
+  o.time_limit_s = 0.1;
+  Result<AbductionResult> r = Abduce(o, d.kb, d.problems[0]);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_FALSE(r->summary.proven_optimal);
+  EXPECT_TRUE(r->summary.termination == Termination::kTimeLimit ||
+              r->summary.termination == Termination::kMemoryLimit)
+      << TerminationName(r->summary.termination);
+  EXPECT_LT(r->summary.seconds, 2.0);  // generous: the machine is shared
+  EXPECT_LE(r->summary.goal_literals_max, o.max_goals + 2);
+  if (r->summary.usable) {
+    EXPECT_LE(r->summary.lower_bound, r->proofs[0].cost + 1e-9);
+  }
+  EXPECT_NE(r->summary.message.find("stopped by"), std::string::npos) << r->summary.message;
+}
+
+TEST(abduction_Search, GoalCapBoundsTheSearchMemory) {
+  Document d = Parse(PathologicalKb("0.3"));
+  AbductionOptions o;
+  o.max_depth = 64;
+  o.time_limit_s = 0.0;  // only the caps stop it
+  o.max_goals = 36;  // the 30 observations and three backchains
+  Result<AbductionResult> r = Abduce(o, d.kb, d.problems[0]);
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r->summary.termination, Termination::kMemoryLimit);
+  EXPECT_FALSE(r->summary.proven_optimal);
+  // A partial proof never exceeds the cap by more than one backchain's antecedents.
+  EXPECT_LE(r->summary.goal_literals_max, 38);
+  o.max_goals = 0;
+  EXPECT_EQ(o.Validate().message(), "AbductionOptions::max_goals = 0; must be >= 1");
+}
+
 TEST(abduction_Search, OptionsValidateNamesTheField) {
   AbductionOptions o;
   o.k_best = 0;
@@ -144,46 +225,6 @@ TEST(abduction_Search, OptionsValidateNamesTheField) {
 }
 
 // ---- Oracle: random small KBs, search vs exhaustive enumeration. ----
-
-std::string RandomKb(Rng& rng, int n_rules, int n_obs) {
-  const char* preds[] = {"p", "q", "r", "s", "t"};
-  const int arity[] = {1, 2, 1, 2, 1};
-  const char* vars[] = {"X", "Y", "Z"};
-  const char* consts[] = {"a", "b"};
-  auto lit = [&](int p, bool obs) {
-    std::string s = std::string(preds[p]) + "(";
-    for (int i = 0; i < arity[p]; ++i) {
-      if (i) s += ", ";
-      const bool use_const = obs ? rng.Uniform() < 0.6 : rng.Uniform() < 0.15;
-      s += use_const ? consts[rng.UniformInt(0, 1)] : vars[rng.UniformInt(0, 2)];
-    }
-    return s + ")";
-  };
-  std::string kb;
-  for (int r = 0; r < n_rules; ++r) {
-    const int n_body = static_cast<int>(rng.UniformInt(1, 2));
-    kb += "r" + std::to_string(r) + ": ";
-    for (int b = 0; b < n_body; ++b) {
-      const double mode = rng.Uniform();
-      kb += b ? ", " : "";
-      if (mode < 0.08) kb += "!";  // assert
-      kb += lit(static_cast<int>(rng.UniformInt(0, 4)), false);
-      if (mode >= 0.08 && mode < 0.14) {
-        kb += "?";  // prove
-      } else if (mode >= 0.14 && mode < 0.26) {
-        kb += ":" + std::to_string(static_cast<int>(rng.UniformInt(1, 4)));  // fixed cost
-      } else if (rng.Uniform() < 0.5) {
-        kb += "^" + std::to_string(0.2 + 0.1 * static_cast<double>(rng.UniformInt(0, 8)));
-      }
-    }
-    kb += " -> " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
-  }
-  if (rng.Uniform() < 0.3) kb += "fact q(a, b).\n";
-  for (int o = 0; o < n_obs; ++o)
-    kb += "obs " + lit(static_cast<int>(rng.UniformInt(0, 4)), true) + " : " +
-          std::to_string(static_cast<int>(rng.UniformInt(2, 12))) + ".\n";
-  return kb;
-}
 
 bool IsCanonical(const KnowledgeBase& kb, const Problem& problem, const Proof& p) {
   auto leaf = [&](const std::string& pred) {
@@ -258,17 +299,8 @@ TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
 TEST(abduction_Oracle, PlanRecognitionBoundIsAdmissibleAndSearchIsExact) {
   int compared = 0;
   for (std::uint64_t seed = 1; seed <= 16; ++seed) {
-    PlanKbOptions po;
-    po.top_plans = 2;
-    po.sub_plans = 1;
-    po.action_types = 3;
-    po.relation_types = 2;
-    po.object_types = 2;
-    po.min_observations = 2;
-    po.max_observations = 4;
-    po.variable_entities = seed % 4 == 0;
-    po.seed = seed;
-    Result<PlanRecognitionSet> set = GeneratePlanRecognition(po, 2);
+    Result<PlanRecognitionSet> set =
+        GeneratePlanRecognition(testing::SmallPlanKb(seed, 2, 4, seed % 4 == 0), 2);
     ASSERT_TRUE(set.ok()) << set.error();
     for (const Problem& p : set->problems)
       for (int depth = 1; depth <= 3; ++depth) {

@@ -20,8 +20,12 @@ namespace curio::abduction {
 struct AbductionOptions {
   int max_depth = 3;               // max backchaining steps from an observation (Phillip depth); >= 0
   int k_best = 1;                  // number of distinct least-cost proofs returned; >= 1
-  double time_limit_s = 10.0;      // wall clock; 0 = none. On expiry: best so far, not optimal
+  double time_limit_s = 10.0;      // wall clock, checked every 16 nodes; 0 = none. On expiry: best
+                                   // so far, not optimal
   std::int64_t max_nodes = 5'000'000;  // expanded search nodes before stopping; >= 1
+  // Goal literals of one partial proof before stopping (bounds the search's memory, which is a
+  // depth-first path: the state plus the choices of each level); >= 1.
+  std::int64_t max_goals = 100'000;
   double assertion_cost = 1.0;     // cost of an open assertion without a fixed cost; >= 0
   double epsilon = 1e-9;           // costs closer than this are equal; >= 0
   ProgressFn progress;             // optional
@@ -72,6 +76,7 @@ enum class Termination : std::uint8_t {
   kTimeLimit,    // AbductionOptions::time_limit_s expired: best so far
   kNodeLimit,    // AbductionOptions::max_nodes reached: best so far
   kCancelled,    // the progress hook asked to stop
+  kMemoryLimit,  // a partial proof grew beyond AbductionOptions::max_goals: best so far
   kNoProof,      // the space is exhausted and no proof exists (e.g. unsatisfiable constraints)
 };
 std::string_view TerminationName(Termination t);

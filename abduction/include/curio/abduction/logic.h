@@ -98,10 +98,21 @@ struct Observation {
   friend bool operator==(const Observation&, const Observation&) = default;
 };
 
+/// A mutual exclusion between two literal patterns (Phillip / open-David `(xor (p x) (q x y))`):
+/// no proof may contain a literal matching `a` and another matching `b` under one binding of the
+/// patterns' variables (shared variables must meet equal terms, constants equal constants).
+struct Exclusion {
+  Literal a;
+  Literal b;
+  Location where;
+  friend bool operator==(const Exclusion& x, const Exclusion& y) { return x.a == y.a && x.b == y.b; }
+};
+
 /// Rules and background facts (the belief model). Facts are ground.
 struct KnowledgeBase {
   std::vector<Rule> rules;
   std::vector<Literal> facts;
+  std::vector<Exclusion> exclusions;
   /// Checks arity clashes (a predicate used with two arities), non-ground facts, negative or
   /// non-finite weights and costs, empty heads, builtins in heads other than equality.
   /// Messages name the rule and its file:line.
