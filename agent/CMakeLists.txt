@@ -12,6 +12,7 @@ add_library(curio_agent
   src/checker.cc
   src/george.cc
   src/kde_models.cc
+  src/learning.cc
   src/motivation.cc
   src/planner.cc
   src/policy.cc

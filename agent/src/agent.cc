@@ -70,10 +70,21 @@ json::OrderedJson AgentStats::ToJson() const {
 Result<Agent> Agent::Create(AgentOptions options,
                             std::unique_ptr<ConceptModels> models,
                             std::unique_ptr<Interpreter> interpreter) {
+  options.motivation.autonomous_uncertainty = options.thresholds.autonomous_uncertainty;
   CURIO_RETURN_IF_ERROR(options.Validate());
   if (models == nullptr) return InvalidArgument("Agent::Create: no concept models");
   if (interpreter == nullptr) return InvalidArgument("Agent::Create: no interpreter");
   CURIO_ASSIGN_OR_RETURN(Domain domain, GeorgeDomain());
+  if (!options.ask_questions) {
+    auto& acts = domain.actions;
+    acts.erase(std::remove_if(acts.begin(),
+                              acts.end(),
+                              [](const ActionSchema& a) {
+                                return a.name == "ask-open" || a.name == "ask-polar" ||
+                                       a.name == "ask-for-object";
+                              }),
+               acts.end());
+  }
   return Agent(std::move(options), std::move(domain), std::move(models), std::move(interpreter));
 }
 

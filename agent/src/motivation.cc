@@ -102,6 +102,11 @@ Status MotivationOptions::Validate() const {
   if (!(exploration_window >= 0.0) || !std::isfinite(exploration_window))
     return InvalidArgument(fmt::format("MotivationOptions::exploration_window = {:g}; must be >= 0",
                                        exploration_window));
+  if (!(ask_uncertainty >= 0.0 && ask_uncertainty <= 1.0) ||
+      !(autonomous_uncertainty >= 0.0 && autonomous_uncertainty <= 1.0))
+    return InvalidArgument(fmt::format(
+        "MotivationOptions::ask_uncertainty = {:g}, autonomous_uncertainty = {:g}; must be in [0, 1]",
+        ask_uncertainty, autonomous_uncertainty));
   if (!(learn_min_gain >= 0.0))
     return InvalidArgument(
         fmt::format("MotivationOptions::learn_min_gain = {:g}; must be >= 0", learn_min_gain));
@@ -169,6 +174,10 @@ std::vector<Motive> GenerateLearningMotives(const AgentBeliefs& b, const Motivat
       auto rec = obj->recognition.find(c);
       const double gain = rec == obj->recognition.end() ? 1.0 : rec->second.gain;
       if (gain < o.learn_min_gain) continue;
+      if (rec != obj->recognition.end() && !rec->second.ranked.empty() &&
+          rec->second.uncertainty <= o.ask_uncertainty &&
+          rec->second.uncertainty > o.autonomous_uncertainty)
+        continue;  // no gap worth a question, not certain enough to learn alone
       Motive m = Make(MotiveKind::kLearnObjectFeature, "learn:" + obj->id + ":" + c, gain);
       m.object = obj->id;
       m.concept_name = c;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <sstream>
@@ -21,6 +22,7 @@ struct MiniObject {
   std::string colour;
   double hue;
   double pan;
+  std::string said = "";  // what the tutor answers about its colour, when not the truth (a noisy tutor)
 };
 
 // Closed loop: the tutor answers every question 1 s later; "questions" scheduled by time.
@@ -28,7 +30,13 @@ class MiniWorld : public World {
  public:
   MiniWorld(std::vector<MiniObject> objects, std::uint64_t seed)
       : objects_(std::move(objects)), rng_(seed) {}
-  void Schedule(double t, std::string text) { script_.push_back({t, std::move(text), 0}); }
+  void Schedule(double t, std::string text) {
+    // In time order (stable), so that a reply is not held back behind a later scripted line.
+    auto it = std::upper_bound(script_.begin(), script_.end(), t, [](double x, const auto& u) {
+      return x < u.time;
+    });
+    script_.insert(it, {t, std::move(text), 0});
+  }
   double Now() const override { return now_; }
   Result<Observation> Observe() override {
     now_ += 0.5;
@@ -57,10 +65,14 @@ class MiniWorld : public World {
     const MiniObject* o = nullptr;
     for (const auto& m : objects_)
       if (m.id == a.object) o = &m;
+    const std::string said = o == nullptr ? "" : (o->said.empty() ? o->colour : o->said);
     if (a.kind == ActionKind::kAskThisOpen && o != nullptr)
-      Schedule(now_ + 1.0, "answer colour " + o->colour);
+      Schedule(now_ + 1.0, "answer colour " + said);
+    // A wrong answer is corrected, as a tutor does ("No. It is red.").
+    if (a.kind == ActionKind::kAnswerValue && o != nullptr && a.value != o->colour)
+      Schedule(now_ + 1.0, "correct colour " + o->colour);
     if (a.kind == ActionKind::kAskThisPolar && o != nullptr)
-      Schedule(now_ + 1.0, o->colour == a.value ? "yes" : "correct colour " + o->colour);
+      Schedule(now_ + 1.0, said == a.value ? "yes" : "correct colour " + said);
     if ((a.kind == ActionKind::kAskIfValue || a.kind == ActionKind::kAskIfPoint) && o != nullptr)
       Schedule(now_ + 1.0, "yes");
     now_ += 1.0;
@@ -80,7 +92,8 @@ class MiniWorld : public World {
 };
 
 // "teach colour red" | "answer colour red" | "yes" | "no" | "correct colour red" |
-// "ask colour colour=red" (askValue about the object whose colour is red).
+// "ask colour colour=red" (askValue about the object whose colour is red) |
+// "askthis colour" (about the object in view).
 class MachineInterpreter : public Interpreter {
  public:
   Result<std::vector<TutorAct>> Interpret(const std::string& text,
@@ -97,6 +110,9 @@ class MachineInterpreter : public Interpreter {
     } else if (w == "yes" || w == "no") {
       a.kind = TutorAct::Kind::kAnswerPolar;
       a.polarity = w == "yes";
+    } else if (w == "askthis") {
+      a.kind = TutorAct::Kind::kAskOpen;
+      in >> a.concept_name;  // "What colour is this?": the object in view
     } else if (w == "ask") {
       a.kind = TutorAct::Kind::kAskOpen;
       std::string ref;
@@ -110,21 +126,49 @@ class MachineInterpreter : public Interpreter {
   }
 };
 
+// KdeModels that log every Learn / Unlearn as "learn colour red" / "unlearn colour blue".
+class LoggingModels : public KdeModels {
+ public:
+  explicit LoggingModels(std::vector<std::string>* log) : log_(log) {}
+  Status Learn(const std::string& c, const std::vector<double>& x, const std::string& v) override {
+    log_->push_back("learn " + c + " " + v);
+    return KdeModels::Learn(c, x, v);
+  }
+  Status Unlearn(const std::string& c, const std::vector<double>& x, const std::string& v) override {
+    log_->push_back("unlearn " + c + " " + v);
+    return KdeModels::Unlearn(c, x, v);
+  }
+
+ private:
+  std::vector<std::string>* log_;
+};
+
 std::vector<std::string> RunMini(std::uint64_t seed,
                                  std::vector<MiniObject> objects,
                                  std::vector<std::pair<double, std::string>> script,
-                                 std::vector<RobotAction>* actions = nullptr) {
+                                 std::vector<RobotAction>* actions = nullptr,
+                                 std::vector<std::string>* model_log = nullptr,
+                                 std::map<std::string, std::string>* recognised = nullptr) {
+  const std::vector<MiniObject> truth = objects;
   MiniWorld world(std::move(objects), seed);
   for (auto& [t, s] : script) world.Schedule(t, s);
   AgentOptions options;
   options.views = {{0.6, 0.6}, {0.0, 0.6}, {-0.6, 0.6}};
-  auto agent =
-      Agent::Create(options, std::make_unique<KdeModels>(), std::make_unique<MachineInterpreter>());
+  std::vector<std::string> ignored;
+  auto agent = Agent::Create(options,
+                             std::make_unique<LoggingModels>(model_log ? model_log : &ignored),
+                             std::make_unique<MachineInterpreter>());
   EXPECT_TRUE(agent.ok()) << agent.error();
   std::vector<std::string> trace;
   Status st = agent->Run(world, [&](const TraceRecord& r) { trace.push_back(TraceLine(r)); });
   EXPECT_TRUE(st.ok()) << st;
   if (actions != nullptr) *actions = world.actions();
+  if (recognised != nullptr)
+    for (const auto& m : truth) {
+      auto r = agent->models().Recognise("colour", {m.hue});
+      EXPECT_TRUE(r.ok());
+      if (r.ok()) (*recognised)[m.id] = r->Top().first;
+    }
   return trace;
 }
 
@@ -174,6 +218,47 @@ TEST(agent_Agent, SameSeedSameTrace) {
   auto b = RunMini(11, {{"o1", "red", 0.0, 0.0}, {"o2", "blue", 0.66, 0.6}}, {});
   EXPECT_EQ(a, b);
   EXPECT_FALSE(a.empty());
+}
+
+TEST(agent_Agent, CorrectionAfterAWrongAnswerUnlearnsTheWrongValueAndLearnsTheRightOne) {
+  // The tutor misnames o1 (truly yellow) as "red" when the robot asks; the robot learns red. At
+  // 30 s the tutor asks "What colour is this?"; the robot answers "red"; the tutor corrects it
+  // ("No. It is yellow."): the robot unlearns red from o1's sample and learns yellow, and then
+  // recognises o1 as yellow.
+  std::vector<RobotAction> actions;
+  std::vector<std::string> log;
+  std::map<std::string, std::string> recognised;
+  RunMini(9,
+          {{"o1", "yellow", 0.16, 0.0, "red"}},
+          {{30.0, "askthis colour"}},
+          &actions,
+          &log,
+          &recognised);
+  const auto names = Names(actions);
+  auto at = [&](ActionKind k, const std::string& value, std::size_t from = 0) {
+    for (std::size_t i = from; i < actions.size(); ++i)
+      if (actions[i].kind == k && actions[i].value == value) return i;
+    return actions.size();
+  };
+  const std::size_t learn_red = at(ActionKind::kUpdate, "red");
+  const std::size_t answer_red = at(ActionKind::kAnswerValue, "red");
+  ASSERT_LT(learn_red, answer_red) << testing::PrintToString(names);
+  const std::size_t unlearn_red = at(ActionKind::kUnlearn, "red", answer_red);
+  ASSERT_LT(unlearn_red, actions.size()) << testing::PrintToString(names);
+  EXPECT_EQ(actions[unlearn_red].object, "o1");
+  EXPECT_EQ(actions[unlearn_red].concept_name, "colour");
+  // Both follow the correction; their order is the planner's (equal costs), the end state is one.
+  const std::size_t learn_yellow = at(ActionKind::kUpdate, "yellow", answer_red);
+  ASSERT_LT(learn_yellow, actions.size()) << testing::PrintToString(names);
+  EXPECT_EQ(actions[learn_yellow].object, "o1");
+  // The models saw exactly that: learn red, then unlearn red and learn yellow.
+  ASSERT_EQ(log.size(), 3U) << testing::PrintToString(log);
+  EXPECT_EQ(log[0], "learn colour red");
+  EXPECT_TRUE(std::is_permutation(log.begin() + 1, log.end(),
+                                  std::vector<std::string>{"unlearn colour red",
+                                                           "learn colour yellow"}.begin()))
+      << testing::PrintToString(log);
+  EXPECT_EQ(recognised.at("o1"), "yellow");
 }
 
 TEST(agent_Agent, UnderstandsNothingWithoutCrashing) {

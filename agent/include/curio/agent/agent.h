@@ -86,6 +86,9 @@ struct AgentOptions {
   double request_cooldown = 15;  // seconds between two askForObject without a new object
   /// Views the robot explores (pan-tilt directions); the default sweeps left, centre, right.
   std::vector<ViewDirection> views = {{0.6, 0.6}, {0.0, 0.6}, {-0.6, 0.6}};
+  /// False: the robot never asks the tutor (its domain lacks ask-open, ask-polar and
+  /// ask-for-object), so it learns only what it is certain of (autonomous learning alone).
+  bool ask_questions = true;
   Status Validate() const;
 };
 

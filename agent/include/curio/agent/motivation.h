@@ -88,6 +88,12 @@ struct Motive {
 struct MotivationOptions {
   double exploration_window = 2.0;  // seconds of inactivity before exploring (paper §3.2.1.2)
   double learn_min_gain = 0.0;      // a learning motive is raised only above this gain
+  /// George's learner (SYSTEM.md): autonomous update below a normalised uncertainty of 0.01, ask
+  /// the tutor above 0.1, and in between neither: no learning motive is raised for a recognition
+  /// with autonomous_uncertainty < uncertainty <= ask_uncertainty. 0 (the default, used by
+  /// `eval table5`) raises one for every concept of every analysed object.
+  double ask_uncertainty = 0.0;
+  double autonomous_uncertainty = 0.01;  // Agent::Create sets it from Thresholds
   int max_tries = 3;                // failures before a motive becomes impossible
   double interaction_gain = 100.0;  // George's goal weight for tutor-initiative motives
   Status Validate() const;

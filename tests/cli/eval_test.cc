@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: MIT
+// `curio eval table5` and `curio eval learning` end to end through the binary (small
+// configurations): every Table 5 mechanism is present and executed as expected, the same seed gives
+// byte-identical traces, the learning curves' CSV and SVG are written and deterministic. Each case
+// writes into its own folder under the test's output directory.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "curio/core/file.h"
+#include "curio/core/json.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A fresh folder for one test case.
+std::string CaseDir() {
+  const auto* info = testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir = fs::path(CURIO_TEST_OUTPUT_DIR) / info->name();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+/// Runs curio with `args`, stdout into `out_file`, stderr discarded; returns the exit code.
+int RunCurio(const std::vector<std::string>& args, const std::string& out_file) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<std::string> copy = args;
+    std::vector<char*> argv;
+    std::string bin = CURIO_BINARY;
+    argv.push_back(bin.data());
+    for (auto& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (freopen(out_file.c_str(), "w", stdout) == nullptr) _exit(126);
+    if (freopen("/dev/null", "w", stderr) == nullptr) _exit(126);
+    execv(CURIO_BINARY, argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string Content(const std::string& path) {
+  auto text = curio::ReadFile(path);
+  return text.ok() ? *text : std::string("<missing: ") + text.status().ToString() + ">";
+}
+
+curio::json::Json Document(const std::string& path) {
+  return curio::json::Json::parse(Content(path), nullptr, /*allow_exceptions=*/false);
+}
+
+TEST(CurioEvalTable5, AllNineMechanismsPresentAndExecuted) {
+  const std::string dir = CaseDir();
+  ASSERT_EQ(RunCurio({"eval", "table5", "--runs", "2", "--seed", "1", "--json", "--out",
+                      dir + "/runs"},
+                     dir + "/out.json"),
+            0)
+      << Content(dir + "/out.json");
+  const auto doc = Document(dir + "/out.json");
+  ASSERT_FALSE(doc.is_discarded()) << Content(dir + "/out.json");
+  const auto& table = doc["results"]["table5"];
+  EXPECT_EQ(table["runs"], 2);
+  const std::set<std::string> expected_rows = {
+      "attention",      "tutor_driven", "autonomous",    "tutor_assisted", "exploration",
+      "non_situated",   "answer",       "answer_verbal", "answer_pointing"};
+  std::set<std::string> seen;
+  for (const auto& row : table["rows"]) {
+    const std::string m = row["mechanism"];
+    seen.insert(m);
+    // Present in the runs: the checker expected actions of every mechanism and saw them all.
+    EXPECT_GT(row["expected"].get<int>(), 0) << m;
+    EXPECT_EQ(row["executed"], row["expected"]) << m << ": " << row["failures"].dump();
+  }
+  EXPECT_EQ(seen, expected_rows);
+  EXPECT_EQ(table["total_executed"], table["total_expected"]);
+  for (const char* run : {"run_000", "run_001"}) {
+    EXPECT_TRUE(fs::exists(dir + "/runs/" + run + "/trace.jsonl")) << run;
+    EXPECT_TRUE(fs::exists(dir + "/runs/" + run + "/truth.json")) << run;
+  }
+}
+
+TEST(CurioEvalTable5, SameSeedGivesByteIdenticalTraces) {
+  const std::string dir = CaseDir();
+  for (const char* name : {"a", "b"})
+    ASSERT_EQ(RunCurio({"eval", "table5", "--runs", "1", "--seed", "7", "--json", "--out",
+                        dir + "/" + name},
+                       dir + "/" + name + ".json"),
+              0)
+        << Content(dir + "/" + name + ".json");
+  const std::string trace = Content(dir + "/a/run_000/trace.jsonl");
+  EXPECT_GT(trace.size(), 1000U);
+  EXPECT_EQ(trace, Content(dir + "/b/run_000/trace.jsonl"));
+  EXPECT_EQ(Content(dir + "/a/run_000/truth.json"), Content(dir + "/b/run_000/truth.json"));
+  const auto a = Document(dir + "/a.json"), b = Document(dir + "/b.json");
+  EXPECT_EQ(a["results"]["runs"][0]["trace_hash"], b["results"]["runs"][0]["trace_hash"]);
+}
+
+TEST(CurioEvalLearning, WritesDeterministicCsvAndSvg) {
+  const std::string dir = CaseDir();
+  for (const char* name : {"a", "b"}) {
+    const std::string base = dir + "/" + name;
+    ASSERT_EQ(RunCurio({"eval", "learning", "--runs", "1", "--objects", "2", "--heldout-views",
+                        "1", "--seed", "5", "--modes", "tutor_driven,tutor_assisted", "--json",
+                        "--csv", base + ".csv", "--svg", base + ".svg"},
+                       base + ".json"),
+              0)
+        << Content(base + ".json");
+  }
+  const std::string csv = Content(dir + "/a.csv");
+  EXPECT_EQ(csv, Content(dir + "/b.csv"));
+  EXPECT_EQ(Content(dir + "/a.svg"), Content(dir + "/b.svg"));
+  EXPECT_NE(Content(dir + "/a.svg").find("<svg"), std::string::npos);
+  // Header + (2 objects + the point before the first) x 2 modes.
+  std::istringstream in(csv);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 7U) << csv;
+  EXPECT_EQ(lines[0].rfind("mode,objects,runs,utterances_median", 0), 0U) << lines[0];
+  EXPECT_EQ(lines[1].rfind("tutor_driven,0,1,0.0,", 0), 0U) << lines[1];
+  // Tutor-driven: the tutor names colour, shape and type of each object: 3 utterances each.
+  EXPECT_EQ(lines[3].rfind("tutor_driven,2,1,6.0,", 0), 0U) << lines[3];
+  EXPECT_EQ(lines[4].rfind("tutor_assisted,0,1,0.0,", 0), 0U) << lines[4];
+  const auto doc = Document(dir + "/a.json");
+  ASSERT_FALSE(doc.is_discarded());
+  EXPECT_EQ(doc["results"]["modes"].size(), 2U);
+  EXPECT_EQ(doc["results"]["heldout_views"], 18);
+}
+
+TEST(CurioEvalLearning, BadOptionsAreUsageErrors) {
+  const std::string dir = CaseDir();
+  EXPECT_EQ(RunCurio({"eval", "learning", "--modes", "tutor_driven,nonsense"}, dir + "/m.txt"), 64);
+  EXPECT_EQ(RunCurio({"eval", "learning", "--objects", "0"}, dir + "/o.txt"), 64);
+  EXPECT_EQ(RunCurio({"eval", "learning", "--concepts", "size"}, dir + "/c.txt"), 64);
+}
+
+}  // namespace
