@@ -52,6 +52,7 @@ std::vector<int> SizeableComponents(const std::vector<int>& mask, int width, int
 
 float EstimateFocalLength(const OrganizedCloud& cloud) {
   std::vector<float> f;
+  f.reserve(static_cast<std::size_t>((cloud.height + 7) / 8) * static_cast<std::size_t>((cloud.width + 7) / 8));
   for (int y = 0; y < cloud.height; y += 8)
     for (int x = 0; x + 1 < cloud.width; x += 8) {
       const Eigen::Vector3f& p = cloud.points[cloud.Index(x, y)];

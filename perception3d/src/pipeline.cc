@@ -32,33 +32,52 @@ Result<AttentionResult> Attend(const AttentionOptions& o, const OrganizedCloud& 
   const std::optional<int> guess = st.result.supporting;
   const int w = cloud.width, h = cloud.height;
   const Eigen::Vector3f* pts = cloud.points.data();
-  std::vector<std::uint8_t> cand, table;
-  std::vector<int> cand_pixels;
+  std::vector<std::uint8_t> table;
+  std::optional<internal::Candidates> cand;
   std::optional<internal::CandidateTest> test;
   internal::PassTotals totals;
   if (guess) {
     const Plane& g = st.result.planes[static_cast<std::size_t>(*guess)];
     test.emplace(o.soi, o.plane, g);
     const internal::HullTester table_hull(g.hull, kTableHullMarginM);
-    cand.assign(cloud.size(), 0);
+    cand.emplace(cloud.size());
     table.assign(cloud.size(), 0);
+    const internal::CandidateParams& c = test->params();
+    const internal::BandSpec band{*guess, c.band0, c.band_k, c.max_h};
     // Everything the hook reads is a copied plain value or pointer, kept in registers.
     totals = internal::ClassifyPixels(
-        o.plane, cloud, st,
-        [c = test->params(), t = table_hull.view(), pts, w, h, cand_p = cand.data(), table_p = table.data(),
-         support_label = *guess](std::size_t i, int x, int y, const Eigen::Vector3f& p, int label) {
-          if (label == support_label) {  // an inlier is never a candidate (it is below the band).
-            const Eigen::Vector3f q = p - c.origin;
-            if (t.Inside({c.ax.dot(q), c.ay.dot(q)})) table_p[i] = 1;
-            return;
+        o.plane, cloud, st, band,
+        [c, t = table_hull.view(), pts, w, h, cands = &*cand, table_p = table.data(),
+         support_label = static_cast<std::int8_t>(*guess)](int y, const std::int8_t* lab, const std::uint8_t* in_band) {
+          const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+          // SOI candidates: the band pixels that are not flying pixels and lie over the hull.
+          Eigen::Vector2f uv;
+          for (int x = 0; x < w; ++x) {
+            if (!in_band[x]) continue;
+            const std::size_t i = row + static_cast<std::size_t>(x);
+            const Eigen::Vector3f& p = pts[i];
+            if (!c.NotFlyingOverHull(pts, w, h, x, y, i, p, uv)) continue;
+            cands->Add(i, uv, c.normal.dot(p - c.origin), p.z());
           }
-          if (c(pts, w, h, x, y, i, p, c.Height(p))) cand_p[i] = 1;
+          // Table: the support inliers inside its hull. The row's plane points lie on one line of
+          // the plane (the plane cut by the row's plane of sight), which crosses the convex hull
+          // in one interval: the hull test finds its ends, the pixels between are inside (up to
+          // the inliers' noise about the plane, mm against the 2 cm margin).
+          auto inside = [&](int x) {
+            if (lab[x] != support_label) return false;
+            const Eigen::Vector3f q = pts[row + static_cast<std::size_t>(x)] - c.origin;
+            return t.Inside({c.ax.dot(q), c.ay.dot(q)});
+          };
+          int lo = 0;
+          while (lo < w && !inside(lo)) ++lo;
+          if (lo == w) return;
+          int hi = w - 1;
+          while (hi > lo && !inside(hi)) --hi;
+          for (int x = lo; x <= hi; ++x) table_p[row + static_cast<std::size_t>(x)] = lab[x] == support_label ? 1 : 0;
         });
-    // Candidates in raster order.
-    for (std::size_t i = 0; i < cand.size(); ++i)
-      if (cand[i]) cand_pixels.push_back(static_cast<int>(i));
   } else {
-    totals = internal::ClassifyPixels(o.plane, cloud, st, [](std::size_t, int, int, const Eigen::Vector3f&, int) {});
+    totals = internal::ClassifyPixels(o.plane, cloud, st, internal::BandSpec{},
+                                      [](int, const std::int8_t*, const std::uint8_t*) {});
   }
   if (totals.valid == 0) return InvalidData("cloud has no valid points within range");
   internal::FinishStats(st, totals);
@@ -72,7 +91,7 @@ Result<AttentionResult> Attend(const AttentionOptions& o, const OrganizedCloud& 
   t.Reset();
   const auto support_label = static_cast<std::int8_t>(*r.planes.supporting);
   if (r.planes.supporting == guess) {
-    r.sois = internal::ClusterCandidates(o.soi, cloud, test->frame(), cand, cand_pixels);
+    r.sois = internal::ClusterCandidates(o.soi, cloud, test->frame(), *cand);
   } else {  // the exact statistics chose another plane than the subsample: its own passes.
     CURIO_ASSIGN_OR_RETURN(r.sois, ExtractSois(o.soi, o.plane, cloud, *support));
     const PlaneFrame frame = MakePlaneFrame(*support);

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "curio/core/rng.h"
@@ -16,6 +17,10 @@
 #include "grid.h"
 #include "hull.h"
 #include "plane_internal.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace curio::perception3d {
 namespace {
@@ -386,6 +391,124 @@ void ChooseSupport(const PlaneFitOptions& o, SampleStage& st) {
   }
 }
 
+namespace {
+
+// One point of ClassifyRow, scalar (the tail of a row, and the whole row without SSE2).
+inline void ClassifyPoint(const std::array<std::array<float, 4>, kMaxPassPlanes>& coef, std::size_t planes,
+                          const Eigen::Vector3f& p, float max_z, float t0, float tk, const BandSpec& band,
+                          std::int8_t& label, std::uint8_t& in_band, PassAccumulator& acc) {
+  const float z = p.z();
+  label = -1;
+  in_band = 0;
+  if (!(z > 0 && z < max_z)) return;  // false for NaN.
+  ++acc.valid;
+  const float t = t0 + tk * z * z;
+  for (std::size_t k = 0; k < planes; ++k) {
+    const float hk = coef[k][0] * p.x() + coef[k][1] * p.y() + coef[k][2] * z + coef[k][3];
+    if (!(std::abs(hk) < t)) continue;
+    label = static_cast<std::int8_t>(k);
+    ++acc.count[k];
+    acc.sq[k] += static_cast<double>(hk) * hk;
+    acc.foot[k] += static_cast<double>(z) * z * z;
+    break;
+  }
+  if (band.plane >= 0) {
+    const auto& c = coef[static_cast<std::size_t>(band.plane)];
+    const float hb = c[0] * p.x() + c[1] * p.y() + c[2] * z + c[3];
+    in_band = hb > band.band0 + band.band_k * z * z && hb < band.max_h ? 1 : 0;
+  }
+}
+
+}  // namespace
+
+void ClassifyRow(const std::array<std::array<float, 4>, kMaxPassPlanes>& coef, std::size_t planes,
+                 const Eigen::Vector3f* points, int w, float max_z, float t0, float tk,
+                 const BandSpec& band, std::int8_t* labels, std::uint8_t* band_mask,
+                 PassAccumulator& acc) {
+  int x = 0;
+#if defined(__SSE2__)
+  // Four points (12 floats, three loads) at a time, deinterleaved into x, y and z lanes.
+  const float* f = points->data();
+  const __m128 zero = _mm_setzero_ps(), vmax = _mm_set1_ps(max_z), vt0 = _mm_set1_ps(t0),
+               vtk = _mm_set1_ps(tk);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const bool has_band = band.plane >= 0;
+  const auto bp = static_cast<std::size_t>(has_band ? band.plane : 0);
+  const __m128 b0 = _mm_set1_ps(band.band0), bk = _mm_set1_ps(band.band_k), bmax = _mm_set1_ps(band.max_h);
+  __m128i valid4 = _mm_setzero_si128();
+  __m128i count4[kMaxPassPlanes];
+  __m128 sq4[kMaxPassPlanes], foot4[kMaxPassPlanes];
+  for (std::size_t k = 0; k < planes; ++k) {
+    count4[k] = _mm_setzero_si128();
+    sq4[k] = foot4[k] = zero;
+  }
+  for (; x + 4 <= w; x += 4) {
+    const float* q = f + 3 * static_cast<std::size_t>(x);
+    const __m128 a = _mm_loadu_ps(q), b = _mm_loadu_ps(q + 4), c = _mm_loadu_ps(q + 8);
+    // a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3.
+    const __m128 px = _mm_shuffle_ps(a, _mm_shuffle_ps(b, c, _MM_SHUFFLE(1, 1, 2, 2)), _MM_SHUFFLE(2, 0, 3, 0));
+    const __m128 py = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(0, 0, 1, 1)),
+                                     _mm_shuffle_ps(b, c, _MM_SHUFFLE(2, 2, 3, 3)), _MM_SHUFFLE(2, 0, 2, 0));
+    const __m128 pz = _mm_shuffle_ps(_mm_shuffle_ps(a, b, _MM_SHUFFLE(1, 1, 2, 2)),
+                                     _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 3, 0, 0)), _MM_SHUFFLE(2, 0, 2, 0));
+    const __m128 valid = _mm_and_ps(_mm_cmpgt_ps(pz, zero), _mm_cmplt_ps(pz, vmax));  // NaN: false.
+    valid4 = _mm_sub_epi32(valid4, _mm_castps_si128(valid));
+    const __m128 zz = _mm_mul_ps(pz, pz);
+    const __m128 t = _mm_add_ps(vt0, _mm_mul_ps(vtk, zz));
+    const __m128 zzz = _mm_mul_ps(zz, pz);
+    __m128 open = valid;  // in range and not yet claimed by a plane.
+    __m128i label = _mm_set1_epi32(-1);
+    __m128 hb = zero;
+    for (std::size_t k = 0; k < planes; ++k) {
+      const auto& ck = coef[k];
+      const __m128 hk = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(ck[0]), px), _mm_mul_ps(_mm_set1_ps(ck[1]), py)),
+                     _mm_mul_ps(_mm_set1_ps(ck[2]), pz)),
+          _mm_set1_ps(ck[3]));
+      if (k == bp) hb = hk;
+      const __m128 in = _mm_and_ps(open, _mm_cmplt_ps(_mm_and_ps(hk, abs_mask), t));
+      open = _mm_andnot_ps(in, open);
+      const __m128i ini = _mm_castps_si128(in);
+      label = _mm_or_si128(_mm_and_si128(ini, _mm_set1_epi32(static_cast<int>(k))), _mm_andnot_si128(ini, label));
+      count4[k] = _mm_sub_epi32(count4[k], ini);
+      sq4[k] = _mm_add_ps(sq4[k], _mm_and_ps(in, _mm_mul_ps(hk, hk)));
+      foot4[k] = _mm_add_ps(foot4[k], _mm_and_ps(in, zzz));
+    }
+    const __m128i l16 = _mm_packs_epi32(label, label);
+    const int l8 = _mm_cvtsi128_si32(_mm_packs_epi16(l16, l16));
+    std::memcpy(labels + x, &l8, 4);
+    int m8 = 0;
+    if (has_band) {
+      const __m128 lo = _mm_add_ps(b0, _mm_mul_ps(bk, zz));
+      const __m128 inb = _mm_and_ps(valid, _mm_and_ps(_mm_cmpgt_ps(hb, lo), _mm_cmplt_ps(hb, bmax)));
+      const __m128i one = _mm_and_si128(_mm_castps_si128(inb), _mm_set1_epi32(1));
+      const __m128i o16 = _mm_packs_epi32(one, one);
+      m8 = _mm_cvtsi128_si32(_mm_packus_epi16(o16, o16));
+    }
+    std::memcpy(band_mask + x, &m8, 4);
+  }
+  auto lanes_i = [](__m128i v) {
+    alignas(16) std::int32_t l[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(l), v);
+    return static_cast<std::size_t>(l[0]) + static_cast<std::size_t>(l[1]) + static_cast<std::size_t>(l[2]) +
+           static_cast<std::size_t>(l[3]);
+  };
+  auto lanes_f = [](__m128 v) {
+    alignas(16) float l[4];
+    _mm_store_ps(l, v);
+    return static_cast<double>(l[0]) + l[1] + l[2] + l[3];
+  };
+  acc.valid += lanes_i(valid4);
+  for (std::size_t k = 0; k < planes; ++k) {
+    acc.count[k] += lanes_i(count4[k]);
+    acc.sq[k] += lanes_f(sq4[k]);
+    acc.foot[k] += lanes_f(foot4[k]);
+  }
+#endif
+  for (; x < w; ++x)
+    ClassifyPoint(coef, planes, points[x], max_z, t0, tk, band, labels[x], band_mask[x], acc);
+}
+
 void FinishStats(SampleStage& st, const PassTotals& totals) {
   PlaneFitResult& result = st.result;
   result.summary.valid_points = totals.valid;
@@ -422,6 +545,8 @@ Result<SampleStage> FitPlanesOnSample(const PlaneFitOptions& o, const OrganizedC
   s.grid_h = (cloud.height + step - 1) / step;
   const std::size_t cells = static_cast<std::size_t>(s.grid_w) * static_cast<std::size_t>(s.grid_h);
   std::vector<int> sample_of_cell(cells, -1);
+  for (auto* v : {&s.x, &s.y, &s.z, &s.band}) v->reserve(cells);
+  s.cell.reserve(cells);
   for (int y = 0; y < cloud.height; y += step)
     for (int x = 0; x < cloud.width; x += step) {
       const Eigen::Vector3f& p = cloud.points[cloud.Index(x, y)];
@@ -534,7 +659,7 @@ Result<PlaneFitResult> FitPlanes(const PlaneFitOptions& o, const OrganizedCloud&
   Timer timer;
   CURIO_ASSIGN_OR_RETURN(internal::SampleStage st, internal::FitPlanesOnSample(o, cloud));
   const internal::PassTotals totals =
-      internal::ClassifyPixels(o, cloud, st, [](std::size_t, int, int, const Eigen::Vector3f&, int) {});
+      internal::ClassifyPixels(o, cloud, st, internal::BandSpec{}, [](int, const std::int8_t*, const std::uint8_t*) {});
   if (totals.valid == 0) return InvalidData("cloud has no valid points within range");
   internal::FinishStats(st, totals);
   internal::ChooseSupport(o, st);

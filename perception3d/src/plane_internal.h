@@ -3,9 +3,9 @@
 
 // The two stages of FitPlanes, exposed so that Attend can fuse its per-pixel work (SOI candidates,
 // table mask) into the single full-resolution pass: (1) hypotheses, refits, hulls and a
-// provisional support choice on the subsample; (2) one pass over all pixels that labels each
-// with its plane and gathers exact inlier statistics, calling a per-pixel hook (a template, so
-// the hook is inlined: no std::function in the loop).
+// provisional support choice on the subsample; (2) one pass over all pixels, row by row, that
+// labels each with its plane, marks the SOI height band and gathers exact inlier statistics,
+// calling a per-row hook (a template, so the hook is inlined: no std::function in the loop).
 
 #include <Eigen/Core>
 
@@ -18,6 +18,8 @@
 #include "curio/perception3d/plane.h"
 
 namespace curio::perception3d::internal {
+
+inline constexpr std::size_t kMaxPassPlanes = 64;  // PlaneFitOptions::max_planes <= 64.
 
 struct SampleStage {
   PlaneFitResult result;  // planes with subsample estimates; `supporting` judged on them.
@@ -36,55 +38,59 @@ struct PassTotals {
 /// Stage 1; fails as FitPlanes does on invalid options or a cloud that is not a usable grid.
 Result<SampleStage> FitPlanesOnSample(const PlaneFitOptions& o, const OrganizedCloud& cloud);
 
-/// Stage 2: sets st.result.labels and returns the totals. `on_pixel(i, x, y, p, label)` is called
-/// for every pixel in range, in raster order, label being the plane index or -1.
-template <typename OnPixel>
+/// The SOI height band of one plane, tested in the same pass: a pixel in range is in the band
+/// when band0 + band_k z^2 < h < max_h, h its height above plane `plane` (-1: no band).
+struct BandSpec {
+  int plane = -1;
+  float band0 = 0, band_k = 0, max_h = 0;
+};
+
+/// Running sums of the pass (per-plane lanes are merged row by row).
+struct PassAccumulator {
+  std::size_t valid = 0;
+  std::array<std::size_t, kMaxPassPlanes> count{};
+  std::array<double, kMaxPassPlanes> sq{}, foot{};
+};
+
+/// The pass over one image row of w points: labels[x] = the first plane (coef rows nx ny nz d)
+/// whose inlier band t0 + tk z^2 holds the point, -1 for none or out of range (0 < z < max_z
+/// fails, NaN included); band_mask[x] = 1 for points in range in `band`'s height band (when
+/// band.plane >= 0). SSE2 on x86-64, four points at a time; the same float arithmetic (same
+/// operation order, no contraction) as the scalar form elsewhere.
+void ClassifyRow(const std::array<std::array<float, 4>, kMaxPassPlanes>& coef, std::size_t planes,
+                 const Eigen::Vector3f* points, int w, float max_z, float t0, float tk,
+                 const BandSpec& band, std::int8_t* labels, std::uint8_t* band_mask,
+                 PassAccumulator& acc);
+
+/// Stage 2: sets st.result.labels and returns the totals. `on_row(y, labels, band_mask)` is
+/// called after each row with that row's labels (plane index or -1) and band mask (see
+/// ClassifyRow; all 0 without a band).
+template <typename OnRow>
 PassTotals ClassifyPixels(const PlaneFitOptions& o, const OrganizedCloud& cloud, SampleStage& st,
-                          const OnPixel& on_pixel) {
-  constexpr std::size_t kMaxPlanes = 64;  // PlaneFitOptions::max_planes <= 64.
+                          const BandSpec& band, const OnRow& on_row) {
   PlaneFitResult& r = st.result;
   const std::size_t np = r.planes.size();
-  std::array<std::array<float, 4>, kMaxPlanes> coef{};
+  std::array<std::array<float, 4>, kMaxPassPlanes> coef{};
   for (std::size_t k = 0; k < np; ++k)
     coef[k] = {r.planes[k].normal.x(), r.planes[k].normal.y(), r.planes[k].normal.z(), r.planes[k].d};
-  std::array<std::size_t, kMaxPlanes> count{};
-  std::array<double, kMaxPlanes> sq{}, foot{};
-  r.labels.assign(cloud.size(), -1);
-  std::int8_t* labels = r.labels.data();
-  const Eigen::Vector3f* pts = cloud.points.data();
+  r.labels.resize(cloud.size());  // every row is written in full.
   const float max_z = static_cast<float>(o.max_range_m);
   const float t0 = static_cast<float>(o.inlier_t0_m), tk = static_cast<float>(o.inlier_k_per_m);
   const int w = cloud.width, h = cloud.height;
-  const OnPixel hook = on_pixel;  // a local copy: its captures stay in registers.
-  std::size_t valid = 0;
+  std::vector<std::uint8_t> band_row(static_cast<std::size_t>(w), 0);
+  PassAccumulator acc;
   for (int y = 0; y < h; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    for (int x = 0; x < w; ++x) {
-      const std::size_t i = row + static_cast<std::size_t>(x);
-      const Eigen::Vector3f& p = pts[i];
-      const float z = p.z();
-      if (!(z > 0 && z < max_z)) continue;  // false for NaN.
-      ++valid;
-      const float band = t0 + tk * z * z;
-      int label = -1;
-      for (std::size_t k = 0; k < np; ++k) {
-        const float hk = coef[k][0] * p.x() + coef[k][1] * p.y() + coef[k][2] * z + coef[k][3];
-        if (!(std::abs(hk) < band)) continue;
-        label = static_cast<int>(k);
-        ++count[k];
-        sq[k] += static_cast<double>(hk) * hk;
-        foot[k] += static_cast<double>(z) * z * z;
-        break;
-      }
-      labels[i] = static_cast<std::int8_t>(label);
-      hook(i, x, y, p, label);
-    }
+    ClassifyRow(coef, np, cloud.points.data() + row, w, max_z, t0, tk, band, r.labels.data() + row,
+                band_row.data(), acc);
+    on_row(y, static_cast<const std::int8_t*>(r.labels.data() + row),
+           static_cast<const std::uint8_t*>(band_row.data()));
   }
   PassTotals t;
-  t.valid = valid;
-  t.count.assign(count.begin(), count.begin() + static_cast<std::ptrdiff_t>(np));
-  t.sq.assign(sq.begin(), sq.begin() + static_cast<std::ptrdiff_t>(np));
-  t.foot.assign(foot.begin(), foot.begin() + static_cast<std::ptrdiff_t>(np));
+  t.valid = acc.valid;
+  t.count.assign(acc.count.begin(), acc.count.begin() + static_cast<std::ptrdiff_t>(np));
+  t.sq.assign(acc.sq.begin(), acc.sq.begin() + static_cast<std::ptrdiff_t>(np));
+  t.foot.assign(acc.foot.begin(), acc.foot.begin() + static_cast<std::ptrdiff_t>(np));
   return t;
 }
 

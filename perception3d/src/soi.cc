@@ -45,8 +45,17 @@ void ComputeSoiGeometry(const OrganizedCloud& cloud, const PlaneFrame& frame, So
   soi.y0 = cloud.height;
   soi.x1 = -1;
   soi.y1 = -1;
-  // Pass 1: bounding box, centroid and the footprint's 2D scatter in plane coordinates.
-  const Eigen::Vector3f ax = frame.rotation.row(0).transpose(), ay = frame.rotation.row(1).transpose();
+  // Pass 1 over the pixels: image box, centroid, and the plane coordinates (u, v, h) of every
+  // valid point, kept contiguously (a per-thread buffer, reused) so that pass 2 vectorises.
+  thread_local std::vector<float> plane_uvh;
+  plane_uvh.resize(3 * soi.pixels.size());
+  float* const us = plane_uvh.data();
+  float* const vs = us + soi.pixels.size();
+  float* const hs = vs + soi.pixels.size();
+  const Eigen::Matrix3f& rot = frame.rotation;
+  const float r00 = rot(0, 0), r01 = rot(0, 1), r02 = rot(0, 2), r10 = rot(1, 0), r11 = rot(1, 1),
+              r12 = rot(1, 2), r20 = rot(2, 0), r21 = rot(2, 1), r22 = rot(2, 2);
+  const float ox = frame.origin.x(), oy = frame.origin.y(), oz = frame.origin.z();
   double sx = 0, sy = 0, sz = 0, su = 0, sv = 0, suu = 0, suv = 0, svv = 0;
   std::size_t n = 0;
   int y = -1, row_end = 0;  // pixels ascend, so the row advances without a division.
@@ -54,18 +63,21 @@ void ComputeSoiGeometry(const OrganizedCloud& cloud, const PlaneFrame& frame, So
     if (i >= row_end) {
       y = i / w;
       row_end = (y + 1) * w;
+      soi.y0 = std::min(soi.y0, y);
+      soi.y1 = y;
+      soi.x0 = std::min(soi.x0, i - y * w);  // the row's first pixel.
     }
-    const int x = i - y * w;
-    soi.x0 = std::min(soi.x0, x);
-    soi.x1 = std::max(soi.x1, x);
-    soi.y0 = std::min(soi.y0, y);
-    soi.y1 = std::max(soi.y1, y);
+    soi.x1 = std::max(soi.x1, i - y * w);
     const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(i)];
     if (!p.allFinite()) continue;
     sx += p.x(), sy += p.y(), sz += p.z();
-    const Eigen::Vector3f r = p - frame.origin;
-    const double u = ax.dot(r), v = ay.dot(r);
-    su += u, sv += v, suu += u * u, suv += u * v, svv += v * v;
+    const float rx = p.x() - ox, ry = p.y() - oy, rz = p.z() - oz;
+    const float u = r00 * rx + r01 * ry + r02 * rz, v = r10 * rx + r11 * ry + r12 * rz;
+    us[n] = u;
+    vs[n] = v;
+    hs[n] = r20 * rx + r21 * ry + r22 * rz;
+    const double ud = u, vd = v;
+    su += ud, sv += vd, suu += ud * ud, suv += ud * vd, svv += vd * vd;
     ++n;
   }
   if (n == 0) return;
@@ -79,21 +91,20 @@ void ComputeSoiGeometry(const OrganizedCloud& cloud, const PlaneFrame& frame, So
   Eigen::Vector2d major = es.eigenvectors().col(1);
   if (major.x() < 0 || (major.x() == 0 && major.y() < 0)) major = -major;  // canonical sign.
   const Eigen::Vector2d minor(-major.y(), major.x());
-  // Pass 2: extents along the footprint's principal axes and the height.
-  double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
-  for (int i : soi.pixels) {
-    const Eigen::Vector3f& p = cloud.points[static_cast<std::size_t>(i)];
-    if (!p.allFinite()) continue;
-    const Eigen::Vector3f q = frame.ToPlane(p);
-    const Eigen::Vector2d d(static_cast<double>(q.x()) - mean2.x(), static_cast<double>(q.y()) - mean2.y());
-    const double c[3] = {d.dot(major), d.dot(minor), static_cast<double>(q.z())};
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], c[k]);
-      hi[k] = std::max(hi[k], c[k]);
-    }
+  // Pass 2: extents along the footprint's principal axes and the height (branch-free min/max
+  // over the contiguous coordinates).
+  const float mu = static_cast<float>(mean2.x()), mv = static_cast<float>(mean2.y());
+  const float ma = static_cast<float>(major.x()), mb = static_cast<float>(major.y());
+  float lo0 = 1e9f, lo1 = 1e9f, lo2 = 1e9f, hi0 = -1e9f, hi1 = -1e9f, hi2 = -1e9f;
+  for (std::size_t k = 0; k < n; ++k) {
+    const float du = us[k] - mu, dv = vs[k] - mv;
+    const float c0 = du * ma + dv * mb, c1 = dv * ma - du * mb, c2 = hs[k];
+    lo0 = c0 < lo0 ? c0 : lo0, hi0 = c0 > hi0 ? c0 : hi0;
+    lo1 = c1 < lo1 ? c1 : lo1, hi1 = c1 > hi1 ? c1 : hi1;
+    lo2 = c2 < lo2 ? c2 : lo2, hi2 = c2 > hi2 ? c2 : hi2;
   }
-  // The box stands on the plane: its bottom is at height 0.
-  lo[2] = std::min(lo[2], 0.0);
+  const double lo[3] = {lo0, lo1, std::min(static_cast<double>(lo2), 0.0)};  // the box stands on the plane.
+  const double hi[3] = {hi0, hi1, hi2};
   const Eigen::Vector2d c2 = mean2 + major * (lo[0] + hi[0]) / 2 + minor * (lo[1] + hi[1]) / 2;
   soi.box.center = Eigen::Vector3f(static_cast<float>(c2.x()), static_cast<float>(c2.y()),
                                    static_cast<float>((lo[2] + hi[2]) / 2));
@@ -112,38 +123,38 @@ Result<std::vector<Soi>> ExtractSois(const SoiOptions& o, const PlaneFitOptions&
   const internal::CandidateParams test = owner.params();
   const float max_z = static_cast<float>(po.max_range_m);
   const Eigen::Vector3f* pts = cloud.points.data();
-  std::vector<std::uint8_t> cand(cloud.size(), 0);
-  std::vector<int> cand_pixels;
+  internal::Candidates cand(cloud.size());
+  Eigen::Vector2f uv;
   for (int y = 0; y < h; ++y) {
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
     for (int x = 0; x < w; ++x) {
       const std::size_t i = row + static_cast<std::size_t>(x);
       const Eigen::Vector3f& p = pts[i];
       if (!(p.z() > 0 && p.z() < max_z)) continue;  // false for NaN.
-      if (!test(pts, w, h, x, y, i, p, test.Height(p))) continue;
-      cand[i] = 1;
-      cand_pixels.push_back(static_cast<int>(i));
+      const float ht = test.Height(p);
+      if (!test(pts, w, h, x, y, i, p, ht, uv)) continue;
+      cand.Add(i, uv, ht, p.z());
     }
   }
-  return internal::ClusterCandidates(o, cloud, owner.frame(), cand, cand_pixels);
+  return internal::ClusterCandidates(o, cloud, owner.frame(), cand);
 }
 
 namespace internal {
 
 std::vector<Soi> ClusterCandidates(const SoiOptions& o, const OrganizedCloud& cloud,
-                                   const PlaneFrame& frame, const std::vector<std::uint8_t>& cand,
-                                   const std::vector<int>& cand_pixels) {
+                                   const PlaneFrame& frame, const Candidates& cand) {
   const int w = cloud.width;
-  const std::size_t n = cloud.size();
-  const Eigen::Vector3f* pts = cloud.points.data();
+  const std::size_t nc = cand.size();
+  const std::vector<std::uint8_t>& is_cand = cand.mask();
+  const std::vector<int>& pixels = cand.pixels();
+  const Candidates::Point* pt = cand.points().data();
   const float adj0 = static_cast<float>(o.adjacency_t0_m), adj_k = static_cast<float>(o.adjacency_k_per_m);
   // Connected components in one raster pass over the candidates (8-neighbours already visited:
   // left, up-left, up, up-right) with union-find on provisional labels (Wu, Otoo & Suzuki 2009);
-  // neighbours join when |p - q| < t0 + k z^2.
-  // Provisional labels are read only where they were written (candidates, in raster order).
-  const std::unique_ptr<int[]> label = std::make_unique_for_overwrite<int[]>(n);
+  // neighbours join when |p - q| < t0 + k z^2 (distances in plane coordinates: a rotation).
+  std::vector<int> label(nc);  // per candidate.
   std::vector<int> parent;
-  parent.reserve(cand_pixels.size() / 8 + 16);
+  parent.reserve(nc / 8 + 16);
   auto find = [&parent](int a) {
     while (parent[static_cast<std::size_t>(a)] != a) {
       parent[static_cast<std::size_t>(a)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(a)])];
@@ -152,23 +163,29 @@ std::vector<Soi> ClusterCandidates(const SoiOptions& o, const OrganizedCloud& cl
     return a;
   };
   int y = -1, row_end = 0;
-  for (int i : cand_pixels) {
+  for (std::size_t k = 0; k < nc; ++k) {
+    const int i = pixels[k];
     if (i >= row_end) {
       y = i / w;
       row_end = (y + 1) * w;
     }
     const int x = i - y * w;
-    const Eigen::Vector3f& p = pts[static_cast<std::size_t>(i)];
-    const float t = adj0 + adj_k * p.z() * p.z();
+    const Candidates::Point& p = pt[k];
+    const float t = adj0 + adj_k * p.z * p.z;
     const float t2 = t * t;
     int mine = -1;
     const int nb[4] = {x > 0 ? i - 1 : -1, (x > 0 && y > 0) ? i - w - 1 : -1, y > 0 ? i - w : -1,
                        (x + 1 < w && y > 0) ? i - w + 1 : -1};
     for (int j : nb) {
-      if (j < 0 || !cand[static_cast<std::size_t>(j)]) continue;
-      if (!((pts[static_cast<std::size_t>(j)] - p).squaredNorm() < t2)) continue;
-      if (label[static_cast<std::size_t>(j)] == mine) continue;  // already joined (common case).
-      const int r = find(label[static_cast<std::size_t>(j)]);
+      if (j < 0 || !is_cand[static_cast<std::size_t>(j)]) continue;
+      const auto kj = static_cast<std::size_t>(cand.number(static_cast<std::size_t>(j)));
+      // A neighbour already in this pixel's set needs no distance test (joining is idempotent):
+      // inside a blob only the left neighbour is tested, the row above carries the same label.
+      if (label[kj] == mine) continue;
+      const Candidates::Point& q = pt[kj];
+      const float du = q.u - p.u, dv = q.v - p.v, dh = q.h - p.h;
+      if (!(du * du + dv * dv + dh * dh < t2)) continue;
+      const int r = find(label[kj]);
       if (mine < 0) {
         mine = r;
       } else if (r != mine) {  // the smaller label becomes the root.
@@ -184,34 +201,101 @@ std::vector<Soi> ClusterCandidates(const SoiOptions& o, const OrganizedCloud& cl
       mine = static_cast<int>(parent.size());
       parent.push_back(mine);
     }
-    label[static_cast<std::size_t>(i)] = mine;
+    label[k] = mine;
   }
+  // Flatten: parents have smaller labels, so one ascending sweep maps every label to its root.
+  for (std::size_t k = 0; k < parent.size(); ++k)
+    parent[k] = parent[static_cast<std::size_t>(parent[k])];
   std::vector<int> size(parent.size(), 0);
-  for (int i : cand_pixels) {
-    const int r = find(label[static_cast<std::size_t>(i)]);
-    label[static_cast<std::size_t>(i)] = r;
-    ++size[static_cast<std::size_t>(r)];
-  }
-  // SOIs in raster order of their first pixel; pixels ascending.
+  for (std::size_t k = 0; k < nc; ++k) ++size[static_cast<std::size_t>(parent[static_cast<std::size_t>(label[k])])];
+  // SOIs in raster order of their first pixel; pixels ascending. Per SOI, sums over its points
+  // in plane coordinates: image box, mean and footprint scatter (pass 1), then the extents along
+  // the footprint's principal axes (pass 2), both over the candidates in order.
+  struct Acc {
+    double su = 0, sv = 0, sh = 0, suu = 0, suv = 0, svv = 0;
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    float mu = 0, mv = 0, ma = 1, mb = 0;
+    float lo[3] = {1e9f, 1e9f, 1e9f}, hi[3] = {-1e9f, -1e9f, -1e9f};
+  };
   std::vector<int> soi_of(parent.size(), -1);
   std::vector<Soi> sois;
-  for (int i : cand_pixels) {
-    const auto r = static_cast<std::size_t>(label[static_cast<std::size_t>(i)]);
-    if (size[r] < o.min_points) continue;
+  std::vector<Acc> acc;
+  y = -1, row_end = 0;
+  for (std::size_t k = 0; k < nc; ++k) {
+    const int i = pixels[k];
+    if (i >= row_end) {
+      y = i / w;
+      row_end = (y + 1) * w;
+    }
+    const auto r = static_cast<std::size_t>(parent[static_cast<std::size_t>(label[k])]);
+    if (size[r] < o.min_points) {
+      label[k] = -1;
+      continue;
+    }
+    const int x = i - y * w;
     if (soi_of[r] < 0) {
       soi_of[r] = static_cast<int>(sois.size());
       sois.emplace_back();
       sois.back().pixels.reserve(static_cast<std::size_t>(size[r]));
+      acc.push_back({});
+      acc.back().x0 = acc.back().x1 = x;
+      acc.back().y0 = y;
     }
-    sois[static_cast<std::size_t>(soi_of[r])].pixels.push_back(i);
+    const auto s = static_cast<std::size_t>(soi_of[r]);
+    label[k] = soi_of[r];
+    sois[s].pixels.push_back(i);
+    Acc& a = acc[s];
+    a.x0 = std::min(a.x0, x), a.x1 = std::max(a.x1, x), a.y1 = y;
+    const double u = pt[k].u, v = pt[k].v;
+    a.su += u, a.sv += v, a.sh += pt[k].h, a.suu += u * u, a.suv += u * v, a.svv += v * v;
+  }
+  for (std::size_t s = 0; s < sois.size(); ++s) {
+    Acc& a = acc[s];
+    const double inv = 1.0 / static_cast<double>(sois[s].pixels.size());
+    const Eigen::Vector2d mean2(a.su * inv, a.sv * inv);
+    Eigen::Matrix2d cov;
+    cov << a.suu - a.su * mean2.x(), a.suv - a.su * mean2.y(), a.suv - a.su * mean2.y(),
+        a.svv - a.sv * mean2.y();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    Eigen::Vector2d major = es.eigenvectors().col(1);
+    if (major.x() < 0 || (major.x() == 0 && major.y() < 0)) major = -major;  // canonical sign.
+    a.mu = static_cast<float>(mean2.x()), a.mv = static_cast<float>(mean2.y());
+    a.ma = static_cast<float>(major.x()), a.mb = static_cast<float>(major.y());
+    // The centroid: the mean in plane coordinates, back in the camera frame.
+    sois[s].centroid = frame.ToCamera(Eigen::Vector3f(a.mu, a.mv, static_cast<float>(a.sh * inv)));
+  }
+  for (std::size_t s = 0; s < sois.size(); ++s) {  // per SOI: the extremes stay in registers.
+    Acc& a = acc[s];
+    const float mu = a.mu, mv = a.mv, ma = a.ma, mb = a.mb;
+    float lo0 = a.lo[0], lo1 = a.lo[1], lo2 = a.lo[2], hi0 = a.hi[0], hi1 = a.hi[1], hi2 = a.hi[2];
+    for (int i : sois[s].pixels) {
+      const Candidates::Point& q = pt[cand.number(static_cast<std::size_t>(i))];
+      const float du = q.u - mu, dv = q.v - mv;
+      const float c0 = du * ma + dv * mb, c1 = dv * ma - du * mb;
+      lo0 = std::min(lo0, c0), hi0 = std::max(hi0, c0);
+      lo1 = std::min(lo1, c1), hi1 = std::max(hi1, c1);
+      lo2 = std::min(lo2, q.h), hi2 = std::max(hi2, q.h);
+    }
+    a.lo[0] = lo0, a.lo[1] = lo1, a.lo[2] = lo2, a.hi[0] = hi0, a.hi[1] = hi1, a.hi[2] = hi2;
   }
   std::vector<Soi> kept;
-  for (auto& s : sois) {
-    ComputeSoiGeometry(cloud, frame, s);
-    const float extent = std::max({s.box.size.x(), s.box.size.y(), s.box.size.z()});
+  for (std::size_t s = 0; s < sois.size(); ++s) {
+    const Acc& a = acc[s];
+    Soi& soi = sois[s];
+    soi.x0 = a.x0, soi.y0 = a.y0, soi.x1 = a.x1, soi.y1 = a.y1;
+    const double lo[3] = {a.lo[0], a.lo[1], std::min(static_cast<double>(a.lo[2]), 0.0)};  // stands on the plane.
+    const double hi[3] = {a.hi[0], a.hi[1], a.hi[2]};
+    const Eigen::Vector2d major(a.ma, a.mb), minor(-a.mb, a.ma), mean2(a.mu, a.mv);
+    const Eigen::Vector2d c2 = mean2 + major * (lo[0] + hi[0]) / 2 + minor * (lo[1] + hi[1]) / 2;
+    soi.box.center = Eigen::Vector3f(static_cast<float>(c2.x()), static_cast<float>(c2.y()),
+                                     static_cast<float>((lo[2] + hi[2]) / 2));
+    soi.box.size = Eigen::Vector3f(static_cast<float>(hi[0] - lo[0]), static_cast<float>(hi[1] - lo[1]),
+                                   static_cast<float>(hi[2] - lo[2]));
+    soi.box.yaw_rad = static_cast<float>(std::atan2(a.mb, a.ma));
+    const float extent = std::max({soi.box.size.x(), soi.box.size.y(), soi.box.size.z()});
     if (extent < static_cast<float>(o.min_extent_m)) continue;
-    s.id = static_cast<int>(kept.size());
-    kept.push_back(std::move(s));
+    soi.id = static_cast<int>(kept.size());
+    kept.push_back(std::move(soi));
   }
   return kept;
 }
