@@ -7,6 +7,8 @@ add_library(curio_session
   src/recording.cc
   src/catalogue.cc
   src/render.cc
+  src/texture.cc
+  src/type_study.cc
   src/writer.cc
   src/validate.cc
   src/tutor.cc

@@ -2,14 +2,20 @@
 // `curio types learn|recognise|status`: view-based object-type models (seed 002 §2.4).
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "curio/cli/app.h"
+#include "curio/core/file.h"
+#include "curio/core/plot.h"
 #include "curio/perception3d/io.h"
 #include "curio/perception3d/object_model.h"
+#include "curio/perception3d/pipeline.h"
+#include "curio/session/type_study.h"
 
 namespace curio::cli {
 namespace {
@@ -24,8 +30,86 @@ struct TypesArgs {
   std::string label;
   std::string out;
   bool calibrate = false;
+  bool sois = false;           // recognise on the attention pipeline's SOIs, not whole scenes.
+  double support_max_distance_m = 2.0;
+  double support_min_coverage = 0.25;
   p3::CameraIntrinsics intrinsics;
+  session::TypeStudyOptions study;
+  std::string study_dir;
 };
+
+json::OrderedJson DetectionJson(const p3::Detection& d) {
+  const Eigen::Vector3d t = d.camera_T_model.translation();
+  return {{"label", d.label},
+          {"found", d.found},
+          {"probability", d.probability},
+          {"confidence", d.confidence},
+          {"inliers", d.inliers},
+          {"correspondences", d.correspondences},
+          {"inlier_ratio", d.inlier_ratio},
+          {"residual_m", d.residual_m},
+          {"best_view", d.best_view},
+          {"translation_m", {t.x(), t.y(), t.z()}}};
+}
+
+// The study's figures: CSV of every step, accuracy per view count, and three SVG plots.
+Status WriteStudy(const std::string& dir, const session::TypeStudyResult& r,
+                  const session::TypeStudyOptions& o) {
+  CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-study.csv", session::TypeStudyCsv(r)));
+  std::string acc = "views,accuracy,median_recognition_ms\n";
+  PlotSeries accuracy{"recognition accuracy", {}, {}};
+  for (std::size_t n = 0; n < r.accuracy.size(); ++n) {
+    acc += fmt::format("{},{:.4f},{:.2f}\n", n + 1, r.accuracy[n], 1e3 * r.recognition_time_s[n]);
+    accuracy.x.push_back(static_cast<double>(n + 1));
+    accuracy.y.push_back(r.accuracy[n]);
+  }
+  CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-accuracy.csv", acc));
+  std::vector<PlotSeries> completeness, detection;
+  PlotSeries gains{"", {}, {}};
+  for (const session::TypeStudyStep& s : r.steps) {
+    if (completeness.empty() || completeness.back().name != s.object) {
+      completeness.push_back({s.object, {}, {}});
+      detection.push_back({s.object + " (detection)", {}, {}});
+    }
+    completeness.back().x.push_back(s.views);
+    completeness.back().y.push_back(s.completeness);
+    if (s.views >= 2) {
+      gains.x.push_back(s.predicted_gain);
+      gains.y.push_back(s.measured_gain);
+    }
+  }
+  // Scatter: each (predicted, measured) pair alone, separated by breaks.
+  PlotSeries scatter{"", {}, {}};
+  for (std::size_t i = 0; i < gains.x.size(); ++i) {
+    scatter.x.push_back(gains.x[i]);
+    scatter.y.push_back(gains.y[i]);
+    scatter.x.push_back(gains.x[i]);
+    scatter.y.push_back(std::numeric_limits<double>::quiet_NaN());
+  }
+  PlotOptions pa;
+  pa.title = fmt::format("Recognition accuracy vs learned views ({} objects x {} test views)",
+                         completeness.size(), o.test_views);
+  pa.x_label = "learned views per model";
+  pa.y_label = "accuracy";
+  pa.y_min = 0.0;
+  pa.y_max = 1.0;
+  pa.markers = true;
+  CURIO_ASSIGN_OR_RETURN(std::string svg_a, LinePlotSvg(pa, {accuracy}));
+  CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-accuracy.svg", svg_a));
+  PlotOptions pc = pa;
+  pc.title = "Model completeness p(o) after each learned view";
+  pc.y_label = "completeness";
+  CURIO_ASSIGN_OR_RETURN(std::string svg_c, LinePlotSvg(pc, completeness));
+  CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-completeness.svg", svg_c));
+  PlotOptions pg;
+  pg.title = fmt::format("Predicted gain g vs measured gain in detection (r = {:.2f}, {} views)",
+                         r.gain_correlation, r.gain_pairs);
+  pg.x_label = "predicted gain g = p_n+1(o) - p_n(o)";
+  pg.y_label = "measured gain in detection";
+  pg.markers = true;
+  CURIO_ASSIGN_OR_RETURN(std::string svg_g, LinePlotSvg(pg, {scatter}));
+  return WriteFileAtomically(dir + "/types-gain.svg", svg_g);
+}
 
 json::OrderedJson CompletenessJson(const p3::CompletenessReport& r) {
   json::OrderedJson j;
@@ -137,36 +221,57 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
     std::vector<const p3::ObjectModel*> ptrs;
     for (const auto& m : models) ptrs.push_back(&m);
     json::OrderedJson scenes = json::OrderedJson::array();
+    p3::AttentionOptions attention;
+    attention.plane.max_support_distance_m = a.support_max_distance_m;
+    attention.plane.min_support_coverage = a.support_min_coverage;
+    CURIO_RETURN_IF_ERROR(attention.Validate());
     for (const std::string& path : a.inputs) {
       CURIO_RETURN_IF_ERROR(ctx.AddInput(path));
       CURIO_ASSIGN_OR_RETURN(p3::OrganizedCloud cloud, p3::ReadPcd(path));
-      auto r = p3::Recognise(a.model, ptrs, p3::ObjectObservation{&cloud, {}, a.intrinsics});
-      if (!r.ok()) return r.error().WithContext(path);
-      json::OrderedJson dets = json::OrderedJson::array();
-      for (const p3::Detection& d : r->detections) {
-        ctx.out() << fmt::format(
-            "{}: {} {} (p = {:.2f}, {} of {} matches consistent, ratio {:.3f}, residual {:.1f} mm)\n",
-            path, d.label, d.found ? "found" : "not found", d.probability, d.inliers,
-            d.correspondences, d.inlier_ratio, d.residual_m * 1e3);
-        const Eigen::Vector3d t = d.camera_T_model.translation();
-        dets.push_back({{"label", d.label},
-                        {"found", d.found},
-                        {"probability", d.probability},
-                        {"confidence", d.confidence},
-                        {"inliers", d.inliers},
-                        {"correspondences", d.correspondences},
-                        {"inlier_ratio", d.inlier_ratio},
-                        {"residual_m", d.residual_m},
-                        {"best_view", d.best_view},
-                        {"translation_m", {t.x(), t.y(), t.z()}}});
+      // The regions to recognise: the whole cloud, or each SOI of the attention step.
+      std::vector<std::vector<std::uint8_t>> masks;
+      json::OrderedJson regions = json::OrderedJson::array();
+      if (a.sois) {
+        auto att = p3::Attend(attention, cloud);
+        if (!att.ok()) return att.error().WithContext(path);
+        for (const p3::Soi& soi : att->sois) {
+          masks.push_back(soi.Mask(cloud.width, cloud.height));
+          regions.push_back({{"soi", soi.id}, {"pixels", soi.pixels.size()},
+                             {"box", {soi.x0, soi.y0, soi.x1, soi.y1}}});
+        }
+      } else {
+        masks.emplace_back();
+        regions.push_back({{"soi", nullptr}});
       }
-      scenes.push_back({{"input", path}, {"detections", dets}, {"time_s", r->time_s}});
+      json::OrderedJson dets = json::OrderedJson::array();
+      double time_s = 0.0;
+      for (std::size_t k = 0; k < masks.size(); ++k) {
+        auto r = p3::Recognise(a.model, ptrs, p3::ObjectObservation{&cloud, masks[k], a.intrinsics});
+        if (!r.ok()) return r.error().WithContext(a.sois ? fmt::format("{}: SOI {}", path, k) : path);
+        time_s += r->time_s;
+        for (const p3::Detection& d : r->detections) {
+          ctx.out() << fmt::format(
+              "{}{}: {} {} (p = {:.2f}, {} of {} matches consistent, ratio {:.3f}, residual {:.1f} mm)\n",
+              path, a.sois ? fmt::format(" SOI {}", k) : "", d.label, d.found ? "found" : "not found",
+              d.probability, d.inliers, d.correspondences, d.inlier_ratio, d.residual_m * 1e3);
+          json::OrderedJson j = DetectionJson(d);
+          j["region"] = regions[k];
+          dets.push_back(j);
+        }
+      }
+      scenes.push_back({{"input", path}, {"regions", masks.size()}, {"detections", dets}, {"time_s", time_s}});
     }
     ctx.results()["scenes"] = scenes;
     return Status::Ok();
   });
   rec->add_option("inputs", args->inputs, "Scene clouds (PCD)")->required();
   rec->add_option("--model,-m", args->models, "Model file(s)")->required();
+  registry.BindFlag(rec, "--sois", args->sois,
+                    "Recognise on each SOI of the attention step (plane pop-out) instead of the whole cloud");
+  registry.Bind(rec, "--support-max-distance-m", args->support_max_distance_m,
+                "With --sois: farthest supporting plane, metres");
+  registry.Bind(rec, "--support-min-coverage", args->support_min_coverage,
+                "With --sois: least share of its hull a supporting plane's inliers cover");
   BindCommon(registry, rec, *args);
 
   CLI::App* status = registry.Add(*group, "status", "Completeness and gaps of a model",
@@ -193,6 +298,61 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
   status->add_option("models", args->models, "Model file(s)")->required();
   registry.Bind(status, "--sphere-samples", args->completeness.sphere_samples,
                 "Directions sampled on the view sphere");
+
+  CLI::App* study = registry.Add(*group, "study",
+                                 "Simulated-catalogue study: accuracy, completeness and gain per learned view",
+                                 [args](Context& ctx) -> Status {
+    TypesArgs& a = *args;
+    a.study.seed = ctx.seed();
+    a.study.model.seed = ctx.seed();
+    auto r = session::RunTypeStudy(a.study);
+    if (!r.ok()) return r.error();
+    for (const std::string& p : r->problems) ctx.Warn(InvalidData(p));
+    for (std::size_t n = 0; n < r->accuracy.size(); ++n) {
+      ctx.out() << fmt::format("{:2} views: accuracy {:.3f}, median recognition {:.1f} ms\n", n + 1,
+                               r->accuracy[n], 1e3 * r->recognition_time_s[n]);
+    }
+    double before = 0.0, after = 0.0, ba_ms = 0.0;
+    int ba_views = 0;
+    json::OrderedJson steps = json::OrderedJson::array();
+    for (const session::TypeStudyStep& s : r->steps) {
+      if (s.ba_observations > 0) {
+        before += s.ba_rms_before_px;
+        after += s.ba_rms_after_px;
+        ba_ms += 1e3 * s.ba_time_s;
+        ++ba_views;
+      }
+      steps.push_back({{"object", s.object}, {"views", s.views}, {"azimuth_deg", s.azimuth_deg},
+                       {"completeness", s.completeness}, {"predicted_gain", s.predicted_gain},
+                       {"detection", s.detection}, {"measured_gain", s.measured_gain},
+                       {"ba_rms_before_px", s.ba_rms_before_px}, {"ba_rms_after_px", s.ba_rms_after_px},
+                       {"ba_time_s", s.ba_time_s}});
+    }
+    const double n_ba = std::max(1, ba_views);
+    ctx.out() << fmt::format(
+        "predicted vs measured gain: r = {:.3f} over {} views; bundle adjustment mean reprojection "
+        "{:.3f} -> {:.3f} px, {:.2f} ms per view ({} views)\n",
+        r->gain_correlation, r->gain_pairs, before / n_ba, after / n_ba, ba_ms / n_ba, ba_views);
+    if (!a.study_dir.empty()) {
+      CURIO_RETURN_IF_ERROR(WriteStudy(a.study_dir, *r, a.study));
+      ctx.out() << "figures written to " << a.study_dir << "\n";
+    }
+    ctx.results()["accuracy"] = r->accuracy;
+    ctx.results()["recognition_time_s"] = r->recognition_time_s;
+    ctx.results()["gain_correlation"] = r->gain_correlation;
+    ctx.results()["gain_pairs"] = r->gain_pairs;
+    ctx.results()["ba_mean_rms_before_px"] = before / n_ba;
+    ctx.results()["ba_mean_rms_after_px"] = after / n_ba;
+    ctx.results()["ba_mean_time_s"] = ba_ms / n_ba / 1e3;
+    ctx.results()["steps"] = steps;
+    return Status::Ok();
+  });
+  study->add_option("--objects", args->study.objects,
+                    "Catalogue types (default: coke can, ice tea bottle, milk box, corn flakes, coffee box, mug)");
+  registry.Bind(study, "--views", args->study.max_views, "Learned views per object (1..16)");
+  registry.Bind(study, "--test-views", args->study.test_views, "Held-out test views per object");
+  study->add_option("--out-dir", args->study_dir, "Folder for types-study.csv, types-accuracy.csv and SVG plots");
+  registry.Bind(study, "--ransac-iterations", args->study.model.ransac_iterations, "RANSAC iterations");
 }
 
 }  // namespace curio::cli

@@ -40,13 +40,16 @@ struct RigidFit {
   double rms_m = 0.0;
 };
 
+/// SIFT and SHOT features of a segmented observation; the subsampled surface only with
+/// keep_surface (views are rendered from it, scenes never are).
 Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options, const ObjectObservation& obs,
-                                     double shot_leaf_m);
-/// Lowe's ratio test on L2 distances (brute force).
-std::vector<Match> MatchSift(const SiftDescriptors& query, const SiftDescriptors& train, double ratio);
-/// Nearest SHOT descriptor (kd-tree) below a squared distance.
+                                     double shot_leaf_m, bool keep_surface);
+/// Lowe's ratio test on L2 distances.
+std::vector<Match> MatchSift(const SiftDescriptors& query, const SiftDescriptors& train, double ratio,
+                             DescriptorMatcher how);
+/// Nearest SHOT descriptor below a squared distance that passes a 0.9 ratio test.
 std::vector<Match> MatchShot(const ShotDescriptors& query, const ShotDescriptors& train,
-                             double max_sq_distance);
+                             double max_sq_distance, DescriptorMatcher how);
 /// RANSAC over 3-point samples with Umeyama fits and inlier refits; seeded. A hypothesis scores
 /// the summed weights of its inliers (all 1 when `weights` is empty).
 RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to,

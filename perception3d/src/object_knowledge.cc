@@ -155,7 +155,7 @@ Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model) {
         OrganizedCloud rendered =
             RenderPoints(surface, colors, truth, model.intrinsics, w, h, o.surface_leaf_m);
         ObjectObservation obs{&rendered, {}, model.intrinsics};
-        auto feats = internal::ExtractFeatures(o, obs, o.shot_scene_keypoint_m);
+        auto feats = internal::ExtractFeatures(o, obs, o.shot_scene_keypoint_m, /*keep_surface=*/false);
         bool success = false;
         double c = 0.0;
         if (feats.ok()) {
@@ -188,7 +188,7 @@ Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model) {
       OrganizedCloud clutter = RenderPoints(pts, cols, Eigen::Isometry3d::Identity(),
                                             model.intrinsics, w, h);
       ObjectObservation obs{&clutter, {}, model.intrinsics};
-      auto feats = internal::ExtractFeatures(o, obs, o.shot_scene_keypoint_m);
+      auto feats = internal::ExtractFeatures(o, obs, o.shot_scene_keypoint_m, /*keep_surface=*/false);
       if (!feats.ok()) continue;
       Detection det = internal::DetectOne(o, model, *feats);
       confidence.push_back(det.confidence);

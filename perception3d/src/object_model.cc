@@ -6,20 +6,21 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <flann/flann.hpp>
 #include <fmt/format.h>
-#include <pcl/features/normal_3d_omp.h>
 #include <pcl/features/shot_omp.h>
 #include <pcl/filters/uniform_sampling.h>
 #include <pcl/console/print.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <functional>
 #include <map>
+#include <unordered_map>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -121,10 +122,77 @@ bool PointAt(const OrganizedCloud& grid, const std::vector<std::uint8_t>& mask, 
   return false;
 }
 
+// Uniform sampling on a voxel grid of `leaf` metres: per voxel the masked pixel whose point is
+// nearest the voxel centre (PCL's UniformSampling rule), returned in pixel order.
+std::vector<std::size_t> UniformSample(const OrganizedCloud& grid, const std::vector<std::uint8_t>& mask,
+                                       double leaf) {
+  struct Best {
+    std::size_t pixel;
+    float d2;
+  };
+  std::unordered_map<std::uint64_t, Best> voxels;
+  const auto inv = static_cast<float>(1.0 / leaf);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (mask[i] == 0 || !grid.IsValid(i)) continue;
+    const Eigen::Vector3f q = grid.points[i] * inv;
+    const Eigen::Vector3f cell(std::floor(q.x()), std::floor(q.y()), std::floor(q.z()));
+    const float d2 = (q - cell - Eigen::Vector3f::Constant(0.5f)).squaredNorm();
+    auto key = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)) & 0x1FFFFF; };
+    const std::uint64_t k = key(cell.x()) | key(cell.y()) << 21 | key(cell.z()) << 42;
+    auto [it, inserted] = voxels.try_emplace(k, Best{i, d2});
+    if (!inserted && d2 < it->second.d2) it->second = Best{i, d2};
+  }
+  std::vector<std::size_t> out;
+  out.reserve(voxels.size());
+  for (const auto& [k, b] : voxels) out.push_back(b.pixel);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Surface normal at grid pixel i: PCA of the masked points within `radius` of it (a pixel window
+// of radius * fx / z, stepped so that about 9 x 9 points are looked at), oriented towards the
+// camera, with PCL's curvature λ0 / (λ0 + λ1 + λ2). False with fewer than 5 neighbours.
+bool GridNormal(const OrganizedCloud& grid, const std::vector<std::uint8_t>& mask,
+                const CameraIntrinsics& k, std::size_t i, double radius, pcl::Normal& out) {
+  const Eigen::Vector3f p = grid.points[i];
+  const int x0 = static_cast<int>(i % static_cast<std::size_t>(grid.width));
+  const int y0 = static_cast<int>(i / static_cast<std::size_t>(grid.width));
+  const int r = std::clamp(static_cast<int>(std::ceil(radius * k.fx / p.z())), 1, 40);
+  const int step = std::max(1, r / 4);
+  const auto r2 = static_cast<float>(radius * radius);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int n = 0;
+  for (int y = std::max(0, y0 - r); y <= std::min(grid.height - 1, y0 + r); y += step) {
+    for (int x = std::max(0, x0 - r); x <= std::min(grid.width - 1, x0 + r); x += step) {
+      const std::size_t j = grid.Index(x, y);
+      if (mask[j] == 0 || !grid.IsValid(j) || (grid.points[j] - p).squaredNorm() > r2) continue;
+      const Eigen::Vector3d q = (grid.points[j] - p).cast<double>();
+      sum += q;
+      outer += q * q.transpose();
+      ++n;
+    }
+  }
+  if (n < 5) return false;
+  const Eigen::Vector3d mean = sum / n;
+  const Eigen::Matrix3d cov = outer / n - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::Vector3d normal = es.eigenvectors().col(0);
+  if (normal.dot(p.cast<double>()) > 0.0) normal = -normal;  // towards the camera at the origin
+  const Eigen::Vector3d ev = es.eigenvalues();
+  const double total = ev.sum();
+  out.normal_x = static_cast<float>(normal.x());
+  out.normal_y = static_cast<float>(normal.y());
+  out.normal_z = static_cast<float>(normal.z());
+  out.curvature = total > 0.0 ? static_cast<float>(ev(0) / total) : 0.0f;
+  return true;
+}
+
 }  // namespace
 
 Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
-                                     const ObjectObservation& obs, double shot_leaf_m) {
+                                     const ObjectObservation& obs, double shot_leaf_m,
+                                     bool keep_surface) {
   if (obs.cloud == nullptr || obs.cloud->empty()) {
     return InvalidData("observation has an empty cloud");
   }
@@ -148,35 +216,40 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
   } restore{pcl_level};
 
   ViewFeatures f;
-  // Surface points (camera frame) for rendering and SHOT.
-  pcl::PointCloud<PointT>::Ptr surface(new pcl::PointCloud<PointT>);
-  surface->reserve(masked);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::size_t valid = 0;
   for (std::size_t i = 0; i < grid.size(); ++i) {
     if (mask[i] == 0 || !grid.IsValid(i)) continue;
-    PointT p;
-    p.x = grid.points[i].x();
-    p.y = grid.points[i].y();
-    p.z = grid.points[i].z();
-    const Rgb8 c = grid.has_color() ? grid.colors[i] : Rgb8{128, 128, 128};
-    p.r = c.r;
-    p.g = c.g;
-    p.b = c.b;
-    surface->push_back(p);
     sum += grid.points[i].cast<double>();
+    ++valid;
   }
-  f.centroid = (sum / static_cast<double>(surface->size())).cast<float>();
+  if (valid == 0) return InvalidData("observation mask selects no valid point");
+  f.centroid = (sum / static_cast<double>(valid)).cast<float>();
 
-  // SIFT on the grey image inside the mask (Lowe 2004), lifted to 3D through the grid.
+  // SIFT on the grey image inside the mask (Lowe 2004), lifted to 3D through the grid. Only the
+  // mask's bounding box (plus a margin for the blur and the descriptor window) is searched: an
+  // SOI covers a few percent of a frame, and SIFT's cost is proportional to the image area.
   if (options.sift_features > 0 && grid.has_color()) {
-    cv::Mat grey(grid.height, grid.width, CV_8UC1);
-    cv::Mat cvmask(grid.height, grid.width, CV_8UC1);
+    int x0 = grid.width, y0 = grid.height, x1 = -1, y1 = -1;
     for (int y = 0; y < grid.height; ++y) {
       for (int x = 0; x < grid.width; ++x) {
-        const Rgb8 c = grid.colors[grid.Index(x, y)];
+        if (mask[grid.Index(x, y)] == 0) continue;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      }
+    }
+    constexpr int kMargin = 16;
+    x0 = std::max(0, x0 - kMargin), y0 = std::max(0, y0 - kMargin);
+    x1 = std::min(grid.width - 1, x1 + kMargin), y1 = std::min(grid.height - 1, y1 + kMargin);
+    const int cw = x1 - x0 + 1, ch = y1 - y0 + 1;
+    cv::Mat grey(ch, cw, CV_8UC1);
+    cv::Mat cvmask(ch, cw, CV_8UC1);
+    for (int y = 0; y < ch; ++y) {
+      for (int x = 0; x < cw; ++x) {
+        const std::size_t i = grid.Index(x0 + x, y0 + y);
+        const Rgb8 c = grid.colors[i];
         grey.at<std::uint8_t>(y, x) =
             static_cast<std::uint8_t>((299 * c.r + 587 * c.g + 114 * c.b) / 1000);
-        cvmask.at<std::uint8_t>(y, x) = mask[grid.Index(x, y)] != 0 ? 255 : 0;
+        cvmask.at<std::uint8_t>(y, x) = mask[i] != 0 ? 255 : 0;
       }
     }
     try {
@@ -185,9 +258,11 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
       cv::Mat desc;
       sift->detectAndCompute(grey, cvmask, kps, desc);
       for (std::size_t k = 0; k < kps.size(); ++k) {
+        const float u = kps[k].pt.x + static_cast<float>(x0);
+        const float v = kps[k].pt.y + static_cast<float>(y0);
         Eigen::Vector3f p;
-        if (!PointAt(grid, mask, kps[k].pt.x, kps[k].pt.y, p)) continue;
-        f.sift_pixels.emplace_back(kps[k].pt.x, kps[k].pt.y);
+        if (!PointAt(grid, mask, u, v, p)) continue;
+        f.sift_pixels.emplace_back(u, v);
         f.sift_points.push_back(p);
         f.sift_rows.push_back(static_cast<int>(k));
       }
@@ -202,24 +277,30 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
   }
 
   // Normals and SHOT work on the surface subsampled to shot_surface_leaf_m: a full Kinect frame
-  // has ~250k points, and the support radii are an order of magnitude above the leaf.
+  // has ~250k points, and the support radii are an order of magnitude above the leaf. The normals
+  // come from the organized grid (PCA of the masked points within normal_radius_m, found in a
+  // pixel window instead of a k-d tree: 20x faster than PCL's radius search on an SOI).
+  const std::vector<std::size_t> sampled_pixels = UniformSample(grid, mask, options.shot_surface_leaf_m);
   pcl::PointCloud<PointT>::Ptr sampled(new pcl::PointCloud<PointT>);
-  {
-    pcl::UniformSampling<PointT> us_surface;
-    us_surface.setInputCloud(surface);
-    us_surface.setRadiusSearch(options.shot_surface_leaf_m);
-    us_surface.filter(*sampled);
+  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+  for (std::size_t i : sampled_pixels) {
+    pcl::Normal n;
+    if (!GridNormal(grid, mask, obs.intrinsics, i, options.normal_radius_m, n)) continue;
+    PointT p;
+    p.x = grid.points[i].x();
+    p.y = grid.points[i].y();
+    p.z = grid.points[i].z();
+    const Rgb8 c = grid.has_color() ? grid.colors[i] : Rgb8{128, 128, 128};
+    p.r = c.r;
+    p.g = c.g;
+    p.b = c.b;
+    sampled->push_back(p);
+    normals->push_back(n);
   }
   // Colour SHOT (CSHOT, Salti et al. 2014 §5: shape and CIELab texture histograms) on uniformly
-  // sampled keypoints with OMP normals, as in PCL's
-  // correspondence-grouping pipeline; one thread keeps results independent of scheduling.
+  // sampled keypoints, as in PCL's correspondence-grouping pipeline; one thread keeps results
+  // independent of scheduling.
   if (sampled->size() >= 10) {
-    pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
-    pcl::NormalEstimationOMP<PointT, pcl::Normal> ne;
-    ne.setNumberOfThreads(1);
-    ne.setRadiusSearch(options.normal_radius_m);
-    ne.setInputCloud(sampled);
-    ne.compute(*normals);
     pcl::PointCloud<PointT>::Ptr keypoints(new pcl::PointCloud<PointT>);
     pcl::UniformSampling<PointT> us;
     us.setInputCloud(sampled);
@@ -250,60 +331,103 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
     }
   }
 
-  // The surface kept for virtual rendering, denser than SHOT's.
-  pcl::PointCloud<PointT> render_surface;
-  pcl::UniformSampling<PointT> us_render;
-  us_render.setInputCloud(surface);
-  us_render.setRadiusSearch(options.surface_leaf_m);
-  us_render.filter(render_surface);
-  for (const auto& p : render_surface) {
-    f.surface.emplace_back(p.x, p.y, p.z);
-    f.surface_colors.push_back(Rgb8{p.r, p.g, p.b});
+  // The surface kept for virtual rendering (views only), denser than SHOT's.
+  if (keep_surface) {
+    for (std::size_t i : UniformSample(grid, mask, options.surface_leaf_m)) {
+      f.surface.push_back(grid.points[i]);
+      f.surface_colors.push_back(grid.has_color() ? grid.colors[i] : Rgb8{128, 128, 128});
+    }
   }
   return f;
 }
 
-std::vector<Match> MatchSift(const SiftDescriptors& a, const SiftDescriptors& b, double ratio) {
+namespace {
+
+// The two nearest train rows of every query row, as squared L2 distances (second = +inf when
+// the train set has one row). Brute force computes all distances at once as
+// |q|^2 + |t|^2 - 2 q t^T, one matrix product (Eigen's blocked GEMM); the k-d tree is FLANN's exact
+// single-tree index (Muja & Lowe 2009), the one PCL's correspondence-grouping tutorial uses for
+// SHOT. Both are exact, so they give the same matches (up to ties); the bench compares speeds.
+struct Nearest2 {
+  int index;
+  float d1, d2;
+};
+
+template <typename Descriptors>
+std::vector<Nearest2> NearestTwo(const Descriptors& q, const Descriptors& t, DescriptorMatcher how) {
+  std::vector<Nearest2> out(static_cast<std::size_t>(q.rows()),
+                            {-1, std::numeric_limits<float>::infinity(),
+                             std::numeric_limits<float>::infinity()});
+  if (q.rows() == 0 || t.rows() == 0) return out;
+  const int k = t.rows() >= 2 ? 2 : 1;
+  if (how == DescriptorMatcher::kKdTree) {
+    flann::Matrix<float> data(const_cast<float*>(t.data()), static_cast<std::size_t>(t.rows()),
+                              static_cast<std::size_t>(t.cols()));
+    flann::Index<flann::L2<float>> index(data, flann::KDTreeSingleIndexParams(15));
+    index.buildIndex();
+    std::vector<int> idx(static_cast<std::size_t>(q.rows()) * 2);
+    std::vector<float> dist(idx.size());
+    flann::Matrix<int> mi(idx.data(), static_cast<std::size_t>(q.rows()), static_cast<std::size_t>(k));
+    flann::Matrix<float> md(dist.data(), static_cast<std::size_t>(q.rows()), static_cast<std::size_t>(k));
+    flann::Matrix<float> mq(const_cast<float*>(q.data()), static_cast<std::size_t>(q.rows()),
+                            static_cast<std::size_t>(q.cols()));
+    flann::SearchParams sp(flann::FLANN_CHECKS_UNLIMITED);
+    index.knnSearch(mq, mi, md, static_cast<std::size_t>(k), sp);
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      out[r].index = mi[r][0];
+      out[r].d1 = md[r][0];
+      if (k == 2) out[r].d2 = md[r][1];
+    }
+    return out;
+  }
+  const Eigen::VectorXf qn = q.rowwise().squaredNorm();
+  const Eigen::VectorXf tn = t.rowwise().squaredNorm();
+  const Eigen::MatrixXf dot = q * t.transpose();
+  for (Eigen::Index r = 0; r < q.rows(); ++r) {
+    Nearest2& n = out[static_cast<std::size_t>(r)];
+    for (Eigen::Index c = 0; c < t.rows(); ++c) {
+      const float d = std::max(0.0f, qn(r) + tn(c) - 2.0f * dot(r, c));
+      if (d < n.d1) {
+        n.d2 = n.d1;
+        n.d1 = d;
+        n.index = static_cast<int>(c);
+      } else if (d < n.d2) {
+        n.d2 = d;
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<Match> MatchSift(const SiftDescriptors& a, const SiftDescriptors& b, double ratio,
+                             DescriptorMatcher how) {
   std::vector<Match> out;
   if (a.rows() == 0 || b.rows() < 2) return out;
-  cv::Mat ma(static_cast<int>(a.rows()), kSiftDims, CV_32F, const_cast<float*>(a.data()));
-  cv::Mat mb(static_cast<int>(b.rows()), kSiftDims, CV_32F, const_cast<float*>(b.data()));
-  cv::BFMatcher matcher(cv::NORM_L2);
-  std::vector<std::vector<cv::DMatch>> knn;
-  matcher.knnMatch(ma, mb, knn, 2);
-  for (const auto& m : knn) {
-    if (m.size() < 2) continue;
-    if (m[0].distance < ratio * m[1].distance) {
-      out.push_back({m[0].queryIdx, m[0].trainIdx, m[0].distance});
+  const auto nn = NearestTwo(a, b, how);
+  const auto r2 = static_cast<float>(ratio * ratio);
+  for (std::size_t r = 0; r < nn.size(); ++r) {
+    if (nn[r].index >= 0 && nn[r].d1 < r2 * nn[r].d2) {
+      out.push_back({static_cast<int>(r), nn[r].index, std::sqrt(nn[r].d1)});
     }
   }
   return out;
 }
 
 std::vector<Match> MatchShot(const ShotDescriptors& a, const ShotDescriptors& b,
-                             double max_sq_distance) {
+                             double max_sq_distance, DescriptorMatcher how) {
   std::vector<Match> out;
   if (a.rows() == 0 || b.rows() == 0) return out;
-  pcl::PointCloud<pcl::SHOT1344>::Ptr cb(new pcl::PointCloud<pcl::SHOT1344>);
-  cb->resize(static_cast<std::size_t>(b.rows()));
-  for (Eigen::Index r = 0; r < b.rows(); ++r) {
-    for (int d = 0; d < kShotDims; ++d) (*cb)[static_cast<std::size_t>(r)].descriptor[d] = b(r, d);
-  }
-  pcl::KdTreeFLANN<pcl::SHOT1344> tree;
-  tree.setInputCloud(cb);
-  pcl::SHOT1344 q;
-  std::vector<int> idx(2);
-  std::vector<float> dist(2);
   // Keypoints on flat or uniformly curved regions all have nearly the same descriptor and would
   // match each other under any pose; a ratio test (nearest clearly closer than the second) keeps
   // only distinctive ones, as Lowe's test does for SIFT.
   constexpr float kRatioSq = 0.9f * 0.9f;
-  const int k = b.rows() >= 2 ? 2 : 1;
-  for (Eigen::Index r = 0; r < a.rows(); ++r) {
-    for (int d = 0; d < kShotDims; ++d) q.descriptor[d] = a(r, d);
-    if (tree.nearestKSearch(q, k, idx, dist) < 1 || !(dist[0] < max_sq_distance)) continue;
-    if (k == 2 && dist[0] > kRatioSq * dist[1]) continue;
-    out.push_back({static_cast<int>(r), idx[0], dist[0]});
+  const auto nn = NearestTwo(a, b, how);
+  for (std::size_t r = 0; r < nn.size(); ++r) {
+    if (nn[r].index < 0 || !(nn[r].d1 < max_sq_distance)) continue;
+    if (nn[r].d1 > kRatioSq * nn[r].d2) continue;
+    out.push_back({static_cast<int>(r), nn[r].index, nn[r].d1});
   }
   return out;
 }
@@ -489,11 +613,11 @@ struct Correspondences {
 
 void Correspond(const ObjectModelOptions& o, const ObjectView& view, const ViewFeatures& obs,
                 Correspondences& c) {
-  for (const Match& m : internal::MatchSift(obs.sift, view.sift, o.sift_ratio)) {
+  for (const Match& m : internal::MatchSift(obs.sift, view.sift, o.sift_ratio, o.matcher)) {
     c.sift_obs.push_back(obs.sift_points[static_cast<std::size_t>(m.query)]);
     c.sift_model.push_back(view.sift_points[static_cast<std::size_t>(m.train)]);
   }
-  for (const Match& m : internal::MatchShot(obs.shot, view.shot, o.shot_max_distance)) {
+  for (const Match& m : internal::MatchShot(obs.shot, view.shot, o.shot_max_distance, o.matcher)) {
     c.shot_obs.push_back(obs.shot_points[static_cast<std::size_t>(m.query)]);
     c.shot_model.push_back(view.shot_points[static_cast<std::size_t>(m.train)]);
   }
@@ -605,7 +729,7 @@ BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& o, ObjectModel& m
     for (int b = a + 1; b < nv; ++b) {
       const ObjectView& va = model.views[static_cast<std::size_t>(a)];
       const ObjectView& vb = model.views[static_cast<std::size_t>(b)];
-      for (const Match& m : internal::MatchSift(va.sift, vb.sift, o.sift_ratio)) {
+      for (const Match& m : internal::MatchSift(va.sift, vb.sift, o.sift_ratio, o.matcher)) {
         if ((va.sift_points[static_cast<std::size_t>(m.query)] -
              vb.sift_points[static_cast<std::size_t>(m.train)]).squaredNorm() > thr2) {
           continue;
@@ -702,6 +826,8 @@ BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& o, ObjectModel& m
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   s.iterations = static_cast<int>(summary.iterations.size());
+  s.cost_before = summary.initial_cost;
+  s.cost_after = summary.final_cost;
   s.termination = summary.message;
   s.usable = summary.IsSolutionUsable();
   if (s.usable) {
@@ -735,7 +861,7 @@ Result<AddViewResult> AddView(const ObjectModelOptions& o, const ObjectObservati
   CURIO_RETURN_IF_ERROR(o.Validate());
   CURIO_RETURN_IF_ERROR(obs.intrinsics.Validate());
   Timer timer;
-  CURIO_ASSIGN_OR_RETURN(ViewFeatures f, internal::ExtractFeatures(o, obs, o.shot_keypoint_m));
+  CURIO_ASSIGN_OR_RETURN(ViewFeatures f, internal::ExtractFeatures(o, obs, o.shot_keypoint_m, /*keep_surface=*/true));
   if (f.sift.rows() + f.shot.rows() < o.min_inliers) {
     return InvalidData(fmt::format("view has too few features ({} SIFT, {} SHOT; need {})",
                                    f.sift.rows(), f.shot.rows(), o.min_inliers));
@@ -809,7 +935,7 @@ Result<RecognitionResult> Recognise(const ObjectModelOptions& o,
   CURIO_RETURN_IF_ERROR(o.Validate());
   CURIO_RETURN_IF_ERROR(scene.intrinsics.Validate());
   Timer timer;
-  CURIO_ASSIGN_OR_RETURN(ViewFeatures f, internal::ExtractFeatures(o, scene, o.shot_scene_keypoint_m));
+  CURIO_ASSIGN_OR_RETURN(ViewFeatures f, internal::ExtractFeatures(o, scene, o.shot_scene_keypoint_m, /*keep_surface=*/false));
   RecognitionResult r;
   for (const ObjectModel* m : models) {
     CURIO_CHECK(m != nullptr) << "null model";

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "curio/session/world.h"
+#include "texture.h"
 
 namespace curio::session {
 namespace {
@@ -352,7 +353,9 @@ RenderedFrame Renderer::Render(const Scene& scene, const Camera& camera, Rng& rn
       Eigen::Vector3d normal;
       if (best_obj >= 0) {
         const Prepared& p = objs[static_cast<std::size_t>(best_obj)];
-        a = ObjectAlbedo(*p.model, static_cast<std::uint32_t>(scene.objects[static_cast<std::size_t>(best_obj)].model), best);
+        const auto model_id = static_cast<std::uint32_t>(scene.objects[static_cast<std::size_t>(best_obj)].model);
+        a = textured_ ? internal::PrintedAlbedo(*p.model, model_id, ToLocal(p, C + best.t * dir - p.origin))
+                      : ObjectAlbedo(*p.model, model_id, best);
         normal = best.normal;
         out.labels[i] = static_cast<std::uint8_t>(best_obj + 1);
         auto& b = chunk.boxes[static_cast<std::size_t>(best_obj)];

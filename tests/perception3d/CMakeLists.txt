@@ -15,3 +15,13 @@ if(TARGET curio)
   target_compile_definitions(perception3d_cli_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
   add_dependencies(perception3d_cli_test curio)
 endif()
+# Object types on the simulated catalogue (issue 11): textured session objects learned view by view.
+curio_add_test(NAME perception3d_object_catalogue_test SOURCES object_catalogue_test.cc
+  LIBS curio::perception3d curio::session LABELS integration)
+# `curio types` through the real binary: end to end on the milk carton, exit codes per bad input.
+if(TARGET curio)
+  curio_add_test(NAME perception3d_object_cli_test SOURCES object_cli_test.cc
+    LIBS curio::perception3d curio::test_support LABELS integration)
+  target_compile_definitions(perception3d_object_cli_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
+  add_dependencies(perception3d_object_cli_test curio)
+endif()

@@ -11,6 +11,7 @@
 #include "curio/core/log.h"
 #include "curio/core/rng.h"
 #include "curio/perception3d/io.h"
+#include "curio/perception3d/pipeline.h"
 
 namespace curio::perception3d {
 namespace {
@@ -376,35 +377,76 @@ TEST(ObjectModelBadInput, EmptyMaskAndFeaturelessViewsAreRefused) {
 }
 
 // Real data: the segmented milk carton learned as a model is found in the clutter scene of PCL's
-// correspondence-grouping tutorial, and not in the office scene.
-TEST(ObjectModelRealData, MilkCartonFoundInClutterNotInOffice) {
-  const std::string dir = std::string(CURIO_FIXTURES_DIR) + "/rgbd";
-  if (!fs::exists(dir + "/pcl_milk_color.pcd")) GTEST_SKIP() << "fixtures absent: " << dir;
-  auto milk = ReadPcd(dir + "/pcl_milk_color.pcd");
-  ASSERT_TRUE(milk.ok()) << milk.error();
-  ObjectModelOptions o;
-  ObjectModel model;
-  model.label = "milk carton";
-  auto added = AddView(o, ObjectObservation{&*milk, {}, Kinect()}, model);
-  ASSERT_TRUE(added.ok()) << added.error();
-  std::cout << "milk model: " << added->sift_features << " SIFT, " << added->shot_features << " SHOT\n";
-  auto scene = ReadPcd(dir + "/pcl_milk_cartoon_all_small_clorox.pcd");
+// correspondence-grouping tutorial, and not in the office scene. Recognition runs on the SOIs of
+// the attention pipeline, as on the robot.
+struct SoiSearch {
+  Detection best;  // the SOI detection with the highest probability
+  int sois = 0;
+  int found = 0;   // SOIs where the model was found
+};
+
+SoiSearch SearchSois(const ObjectModelOptions& o, const ObjectModel& model, const OrganizedCloud& scene,
+                     const AttentionOptions& attention = {}) {
+  SoiSearch s;
+  auto att = Attend(attention, scene);
+  EXPECT_TRUE(att.ok()) << att.error();
+  if (!att.ok()) return s;
+  s.sois = static_cast<int>(att->sois.size());
+  for (const Soi& soi : att->sois) {
+    auto r = Recognise(o, {&model}, ObjectObservation{&scene, soi.Mask(scene.width, scene.height), Kinect()});
+    EXPECT_TRUE(r.ok()) << r.error();
+    if (!r.ok()) continue;
+    const Detection& d = r->detections.front();
+    s.found += d.found ? 1 : 0;
+    if (s.best.best_view < 0 || d.probability > s.best.probability) s.best = d;
+  }
+  return s;
+}
+
+class ObjectModelRealData : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::string(CURIO_FIXTURES_DIR) + "/rgbd";
+    if (!fs::exists(dir_ + "/pcl_milk_color.pcd")) GTEST_SKIP() << "fixtures absent: " << dir_;
+    auto milk = ReadPcd(dir_ + "/pcl_milk_color.pcd");
+    ASSERT_TRUE(milk.ok()) << milk.error();
+    model_.label = "milk carton";
+    auto added = AddView(o_, ObjectObservation{&*milk, {}, Kinect()}, model_);
+    ASSERT_TRUE(added.ok()) << added.error();
+    std::cout << "milk model: " << added->sift_features << " SIFT, " << added->shot_features << " SHOT\n";
+  }
+  std::string dir_;
+  ObjectModelOptions o_;
+  ObjectModel model_;
+};
+
+TEST_F(ObjectModelRealData, MilkCartonFoundInTheClutterScene) {
+  auto scene = ReadPcd(dir_ + "/pcl_milk_cartoon_all_small_clorox.pcd");
   ASSERT_TRUE(scene.ok()) << scene.error();
-  auto found = Recognise(o, {&model}, ObjectObservation{&*scene, {}, Kinect()});
-  ASSERT_TRUE(found.ok()) << found.error();
-  const Detection& d = found->detections.front();
-  std::cout << "clutter: found=" << d.found << " inliers=" << d.inliers << "/" << d.correspondences
-            << " ratio=" << d.inlier_ratio << " residual=" << d.residual_m * 1000 << " mm"
-            << " confidence=" << d.confidence << " time=" << found->time_s << " s\n";
+  const SoiSearch s = SearchSois(o_, model_, *scene);
+  const Detection& d = s.best;
+  std::cout << "clutter: " << s.sois << " SOIs, found in " << s.found << "; best inliers=" << d.inliers
+            << "/" << d.correspondences << " ratio=" << d.inlier_ratio
+            << " residual=" << d.residual_m * 1000 << " mm confidence=" << d.confidence << "\n";
+  EXPECT_EQ(s.found, 1);
   EXPECT_TRUE(d.found);
-  auto office = ReadPcd(dir + "/pcl_office1.pcd");
+  EXPECT_GT(d.inlier_ratio, 0.3);
+  EXPECT_LT(d.residual_m, 0.5 * o_.inlier_threshold_m);
+}
+
+TEST_F(ObjectModelRealData, MilkCartonNotFoundInTheOfficeScene) {
+  auto office = ReadPcd(dir_ + "/pcl_office1.pcd");
   ASSERT_TRUE(office.ok()) << office.error();
-  auto absent = Recognise(o, {&model}, ObjectObservation{&*office, {}, Kinect()});
-  ASSERT_TRUE(absent.ok()) << absent.error();
-  const Detection& n = absent->detections.front();
-  std::cout << "office: found=" << n.found << " inliers=" << n.inliers << "/" << n.correspondences
-            << " ratio=" << n.inlier_ratio << " confidence=" << n.confidence << "\n";
-  EXPECT_FALSE(n.found);
+  // The office has no tabletop: its floor, 2.5 m away and mostly hidden by the furniture, is
+  // accepted as the support, so that the furniture's SOIs can be searched.
+  AttentionOptions attention;
+  attention.plane.max_support_distance_m = 3.0;
+  attention.plane.min_support_coverage = 0.1;
+  const SoiSearch s = SearchSois(o_, model_, *office, attention);
+  std::cout << "office: " << s.sois << " SOIs, found in " << s.found << "; best inliers=" << s.best.inliers
+            << "/" << s.best.correspondences << " confidence=" << s.best.confidence << "\n";
+  EXPECT_GT(s.sois, 0);
+  EXPECT_EQ(s.found, 0);
 }
 
 }  // namespace

@@ -80,11 +80,17 @@ struct ObjectObservation {
   CameraIntrinsics intrinsics;
 };
 
+/// How descriptors are matched. Both are exact nearest-neighbour searches and give the same
+/// matches; brute force is one matrix product (fast for the few hundred features of an SOI), the
+/// k-d tree is FLANN's exact index (PCL's correspondence-grouping choice for SHOT).
+enum class DescriptorMatcher : std::uint8_t { kBruteForce, kKdTree };
+
 struct ObjectModelOptions {
   int sift_features = 400;           // max SIFT keypoints per view; >= 0.
   double sift_ratio = 0.8;           // Lowe's ratio test; in (0, 1].
+  DescriptorMatcher matcher = DescriptorMatcher::kBruteForce;
   double shot_keypoint_m = 0.01;     // uniform-sampling leaf for SHOT keypoints (model), > 0.
-  double shot_scene_keypoint_m = 0.02;  // the same on scenes; > 0.
+  double shot_scene_keypoint_m = 0.03;  // the same on scenes (PCL tutorial: 3 cm); > 0.
   double shot_radius_m = 0.03;       // SHOT support radius; > 0.
   double normal_radius_m = 0.015;    // radius of the normals SHOT needs; > 0.
   double shot_max_distance = 0.25;   // max squared descriptor distance of a SHOT match; > 0.
@@ -106,6 +112,8 @@ struct BundleAdjustmentSummary {
   int observations = 0;
   double rms_before_px = 0.0;
   double rms_after_px = 0.0;
+  double cost_before = 0.0;  // the robust objective Ceres minimises (reprojection + depth terms)
+  double cost_after = 0.0;
   int iterations = 0;
   double time_s = 0.0;
   bool usable = false;

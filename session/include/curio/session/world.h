@@ -145,10 +145,14 @@ class Renderer {
   /// Renders `scene` through `camera`; `rng` drives the sensor noise. `ideal` skips all noise.
   RenderedFrame Render(const Scene& scene, const Camera& camera, Rng& rng,
                        bool ideal = false) const;
+  /// Paints objects with printed-package textures (session/src/texture.h) instead of their plain
+  /// albedo, for the object-type study (issue 11). Off by default; recordings never use it.
+  void set_textured(bool on) { textured_ = on; }
 
  private:
   SensorModel sensor_;
   int threads_ = 2;
+  bool textured_ = false;
   std::vector<float> normals_;  // a table of standard normal draws, indexed by random bits
 };
 

@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The simulated-catalogue study of object types (issue 11): catalogue objects painted with
+// printed-package textures (Renderer::set_textured) stand alone on the table and turn in front of
+// the Kinect-like camera. Each object's model learns views one at a time (coarse to fine
+// azimuths); after every view the study measures
+//   - completeness p̂(o) and the gain g predicted for the view before it was learned,
+//   - detection on held-out test views (azimuths between the learned ones; object found by its
+//     own model) and the measured gain in detection,
+//   - recognition accuracy among all models (top detection found and of the right label),
+//   - bundle adjustment's reprojection error before/after and its time.
+// Recognition runs on the ground-truth mask of the object (the SOI the attention step would give).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "curio/core/result.h"
+#include "curio/perception3d/object_model.h"
+
+namespace curio::session {
+
+struct TypeStudyOptions {
+  /// Catalogue types; empty = coke can, ice tea bottle, milk box, corn flakes, coffee box, mug.
+  std::vector<std::string> objects;
+  int max_views = 12;  // learned views per object, azimuths 0, 45, ..., 315, 22.5, 67.5, ...; 1..16.
+  int test_views = 8;  // held-out azimuths (k + 0.5) * 360 / test_views + 11.25; >= 1.
+  bool textured = true;
+  std::uint64_t seed = 1;  // sensor noise of every frame derives from it.
+  perception3d::ObjectModelOptions model;
+  perception3d::CompletenessOptions completeness;
+  Status Validate() const;
+};
+
+/// One object after learning its n-th view.
+struct TypeStudyStep {
+  std::string object;
+  int views = 0;
+  double azimuth_deg = 0.0;     // of the view just learned
+  double completeness = 0.0;    // p̂_n(o)
+  double predicted_gain = 0.0;  // p̂ with this view's direction, predicted from the n-1 model
+  double detection = 0.0;       // share of test views where its own model finds it
+  double measured_gain = 0.0;   // detection_n - detection_{n-1}
+  int alignment_inliers = 0;
+  double ba_rms_before_px = 0.0, ba_rms_after_px = 0.0, ba_time_s = 0.0;
+  double ba_cost_before = 0.0, ba_cost_after = 0.0;  // the robust RGB-D objective
+  int ba_observations = 0;
+  double add_view_time_s = 0.0;
+};
+
+struct TypeStudyResult {
+  std::vector<TypeStudyStep> steps;       // object-major, views 1..max_views
+  std::vector<double> accuracy;           // [n-1]: recognition accuracy with n views per model
+  std::vector<double> recognition_time_s; // [n-1]: median time of one recognition (all models)
+  double gain_correlation = 0.0;          // Pearson r of predicted vs measured gain, views >= 2
+  int gain_pairs = 0;
+  std::vector<std::string> problems;      // views that could not be learned, located
+};
+
+/// Runs the study. InvalidArgument for bad options or unknown catalogue types.
+Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options);
+
+/// The steps as CSV (header line, one row per step).
+std::string TypeStudyCsv(const TypeStudyResult& result);
+
+}  // namespace curio::session

@@ -1,0 +1,213 @@
+// SPDX-License-Identifier: MIT
+// The simulated-catalogue study of object types (type_study.h).
+#include "curio/session/type_study.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "curio/session/world.h"
+
+namespace curio::session {
+namespace {
+
+namespace p3 = perception3d;
+
+// Azimuths in learning order: a ring in 45° steps (each view overlaps the one before, which
+// incremental registration needs), then the ring again at 22.5° offsets (views between two
+// learned ones: little left to gain, so completeness saturates).
+double LearnAzimuth(int k) { return k < 8 ? 45.0 * k : 22.5 + 45.0 * (k - 8); }
+
+struct Observation {
+  p3::OrganizedCloud cloud;
+  std::vector<std::uint8_t> mask;
+};
+
+// The object alone on the table at azimuth (yaw) `deg`, seen by the default camera turned
+// towards it; the mask is the renderer's truth for the object.
+Result<Observation> Observe(const Renderer& renderer, std::size_t model, double deg,
+                            std::uint64_t seed, std::uint64_t frame) {
+  Scene scene;
+  PlacedObject o;
+  o.id = "o1";
+  o.model = model;
+  o.xy = {0.75, 0.0};
+  o.yaw = deg * std::numbers::pi / 180.0;
+  scene.objects.push_back(o);
+  Camera camera;
+  camera.view = camera.LookAt({0.75, 0.0, Catalogue()[model].size.z() / 2});
+  Rng rng(seed, frame);
+  RenderedFrame f = renderer.Render(scene, camera, rng);
+  CURIO_ASSIGN_OR_RETURN(p3::OrganizedCloud cloud,
+                         p3::BackProject(f.depth, camera.intrinsics, &f.color, "simulated frame"));
+  Observation out{std::move(cloud), std::vector<std::uint8_t>(f.labels.size())};
+  for (std::size_t i = 0; i < f.labels.size(); ++i) out.mask[i] = f.labels[i] == 1 ? 1 : 0;
+  return out;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
+  const auto n = static_cast<double>(x.size());
+  if (x.size() < 2) return 0.0;
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) mx += x[i], my += y[i];
+  mx /= n, my /= n;
+  double sxy = 0, sxx = 0, syy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxy += (x[i] - mx) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
+}
+
+}  // namespace
+
+Status TypeStudyOptions::Validate() const {
+  if (max_views < 1 || max_views > 16) {
+    return InvalidArgument(fmt::format("TypeStudyOptions::max_views = {}; must be in 1..16", max_views));
+  }
+  if (test_views < 1) {
+    return InvalidArgument(fmt::format("TypeStudyOptions::test_views = {}; must be >= 1", test_views));
+  }
+  CURIO_RETURN_IF_ERROR(model.Validate());
+  return completeness.Validate();
+}
+
+Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
+  std::vector<std::string> names = options.objects;
+  if (names.empty()) {
+    names = {"coke can", "ice tea bottle", "milk box", "corn flakes", "coffee box", "mug"};
+  }
+  std::vector<std::size_t> ids;
+  for (const std::string& n : names) {
+    auto id = FindModel(n);
+    if (!id.ok()) return InvalidArgument(fmt::format("TypeStudyOptions::objects: {}", id.error().message()));
+    ids.push_back(*id);
+  }
+  Renderer renderer;
+  renderer.set_textured(options.textured);
+  const p3::CameraIntrinsics& K = Camera{}.intrinsics;
+  const int nv = options.max_views;
+  const std::size_t no = ids.size();
+  TypeStudyResult result;
+
+  // Learn every model view by view, keeping the model after each view (history[o][n-1]).
+  std::vector<std::vector<p3::ObjectModel>> history(no);
+  std::uint64_t frame = 0;
+  for (std::size_t o = 0; o < no; ++o) {
+    p3::ObjectModel model;
+    model.label = names[o];
+    double completeness = 0.0;
+    for (int k = 0; k < nv; ++k) {
+      const double az = LearnAzimuth(k);
+      CURIO_ASSIGN_OR_RETURN(Observation obs, Observe(renderer, ids[o], az, options.seed, frame++));
+      p3::ObjectModel before = model;
+      auto added = p3::AddView(options.model, p3::ObjectObservation{&obs.cloud, obs.mask, K}, model);
+      TypeStudyStep s;
+      s.object = names[o];
+      s.azimuth_deg = az;
+      if (!added.ok()) {
+        result.problems.push_back(
+            fmt::format("{} at azimuth {}: {}", names[o], az, added.error().message()));
+      } else {
+        s.alignment_inliers = added->alignment_inliers;
+        s.ba_rms_before_px = added->bundle_adjustment.rms_before_px;
+        s.ba_rms_after_px = added->bundle_adjustment.rms_after_px;
+        s.ba_time_s = added->bundle_adjustment.time_s;
+        s.ba_observations = added->bundle_adjustment.observations;
+        s.ba_cost_before = added->bundle_adjustment.cost_before;
+        s.ba_cost_after = added->bundle_adjustment.cost_after;
+        s.add_view_time_s = added->time_s;
+        const Eigen::Vector3d dir = model.views.back().ViewDirection();
+        s.predicted_gain = before.views.empty()
+                               ? 0.0
+                               : p3::CompletenessWithView(options.completeness, before, dir) - completeness;
+        CURIO_ASSIGN_OR_RETURN(p3::CompletenessReport rep,
+                               p3::AssessCompleteness(options.completeness, model));
+        if (before.views.empty()) s.predicted_gain = rep.completeness;
+        completeness = rep.completeness;
+      }
+      s.views = static_cast<int>(model.views.size());
+      s.completeness = completeness;
+      result.steps.push_back(s);
+      history[o].push_back(model);
+    }
+  }
+
+  // Test views between the learned azimuths, recognised against all models with n views.
+  std::vector<std::vector<int>> own_found(no, std::vector<int>(static_cast<std::size_t>(nv), 0));
+  std::vector<int> correct(static_cast<std::size_t>(nv), 0);
+  std::vector<std::vector<double>> times(static_cast<std::size_t>(nv));
+  for (std::size_t o = 0; o < no; ++o) {
+    for (int t = 0; t < options.test_views; ++t) {
+      const double az = (t + 0.5) * 360.0 / options.test_views + 11.25;
+      CURIO_ASSIGN_OR_RETURN(Observation obs, Observe(renderer, ids[o], az, options.seed, frame++));
+      for (int n = 0; n < nv; ++n) {
+        std::vector<const p3::ObjectModel*> models;
+        for (std::size_t m = 0; m < no; ++m) {
+          if (!history[m][static_cast<std::size_t>(n)].views.empty()) models.push_back(&history[m][static_cast<std::size_t>(n)]);
+        }
+        auto r = p3::Recognise(options.model, models, p3::ObjectObservation{&obs.cloud, obs.mask, K});
+        if (!r.ok()) {
+          result.problems.push_back(fmt::format("{} test azimuth {}: {}", names[o], az, r.error().message()));
+          continue;
+        }
+        times[static_cast<std::size_t>(n)].push_back(r->time_s);
+        const p3::Detection& top = r->detections.front();
+        if (top.found && top.label == names[o]) ++correct[static_cast<std::size_t>(n)];
+        for (const p3::Detection& d : r->detections) {
+          if (d.label == names[o] && d.found) ++own_found[o][static_cast<std::size_t>(n)];
+        }
+      }
+    }
+  }
+  std::vector<double> predicted, measured;
+  for (std::size_t o = 0; o < no; ++o) {
+    double previous = 0.0;
+    for (int n = 0; n < nv; ++n) {
+      TypeStudyStep& s = result.steps[o * static_cast<std::size_t>(nv) + static_cast<std::size_t>(n)];
+      s.detection = static_cast<double>(own_found[o][static_cast<std::size_t>(n)]) / options.test_views;
+      s.measured_gain = s.detection - previous;
+      previous = s.detection;
+      if (n >= 1) {
+        predicted.push_back(s.predicted_gain);
+        measured.push_back(s.measured_gain);
+      }
+    }
+  }
+  for (int n = 0; n < nv; ++n) {
+    result.accuracy.push_back(static_cast<double>(correct[static_cast<std::size_t>(n)]) /
+                              static_cast<double>(no * static_cast<std::size_t>(options.test_views)));
+    result.recognition_time_s.push_back(Median(times[static_cast<std::size_t>(n)]));
+  }
+  result.gain_correlation = Pearson(predicted, measured);
+  result.gain_pairs = static_cast<int>(predicted.size());
+  return result;
+}
+
+std::string TypeStudyCsv(const TypeStudyResult& r) {
+  std::string out =
+      "object,views,azimuth_deg,completeness,predicted_gain,detection,measured_gain,"
+      "alignment_inliers,ba_observations,ba_rms_before_px,ba_rms_after_px,ba_cost_before,ba_cost_after,"
+      "ba_time_ms,add_view_ms\n";
+  for (const TypeStudyStep& s : r.steps) {
+    out += fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
+                       s.object, s.views, s.azimuth_deg, s.completeness, s.predicted_gain,
+                       s.detection, s.measured_gain, s.alignment_inliers, s.ba_observations,
+                       s.ba_rms_before_px, s.ba_rms_after_px, s.ba_cost_before, s.ba_cost_after,
+                       1e3 * s.ba_time_s, 1e3 * s.add_view_time_s);
+  }
+  return out;
+}
+
+}  // namespace curio::session
