@@ -2,12 +2,14 @@
 // `curio abduce KB OBS`: least-cost weighted abduction (curio::abduction).
 #include <fmt/format.h>
 
+#include <cmath>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "curio/abduction/abduce.h"
 #include "curio/abduction/format.h"
+#include "curio/abduction/ilp.h"
 #include "curio/cli/app.h"
 #include "curio/core/file.h"
 
@@ -26,6 +28,7 @@ struct AbduceArgs {
   ab::Syntax syntax = ab::Syntax::kAuto;
   ab::KbDefaults defaults;
   ab::AbductionOptions options;
+  bool ilp = false;
 };
 
 json::OrderedJson LiteralsJson(const std::vector<ab::Literal>& lits) {
@@ -140,6 +143,27 @@ Status Run(Context& ctx, AbduceArgs& a) {
                      {"nodes_pruned", s.nodes_pruned},
                      {"seconds", s.seconds},
                      {"message", s.message}};
+    if (a.ilp) {  // cross-check with the ILP back-end (GLPK)
+      ab::IlpOptions io;
+      io.max_depth = a.options.max_depth;
+      io.time_limit_s = a.options.time_limit_s;
+      CURIO_ASSIGN_OR_RETURN(ab::IlpResult ir, ab::SolveIlp(io, doc.kb, *p));
+      const bool agree = !r.proofs.empty() ? std::abs(ir.cost - r.proofs[0].cost) < 1e-6
+                                           : std::isinf(ir.cost);
+      out << fmt::format("  ILP (GLPK): cost {:.6g}{}; {} literals, {} variables, {} rows ({} "
+                         "cuts), {:.3f} ms; {}\n",
+                         ir.cost, ir.optimal ? "" : " (not proven optimal)", ir.literals,
+                         ir.variables, ir.constraints, ir.cuts, ir.seconds * 1e3,
+                         agree ? "agrees with the search" : "DIFFERS from the search");
+      jp["ilp"] = {{"cost", std::isinf(ir.cost) ? json::OrderedJson(nullptr) : json::OrderedJson(ir.cost)},
+                   {"optimal", ir.optimal},
+                   {"literals", ir.literals},
+                   {"variables", ir.variables},
+                   {"constraints", ir.constraints},
+                   {"cuts", ir.cuts},
+                   {"seconds", ir.seconds},
+                   {"agrees", agree}};
+    }
     json::OrderedJson jproofs = json::OrderedJson::array();
     for (const ab::Proof& proof : r.proofs) jproofs.push_back(ProofJson(proof));
     jp["proofs"] = jproofs;
@@ -174,6 +198,11 @@ void Register_abduction(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(sub, "--time-limit", args->options.time_limit_s,
                 "seconds; 0 = none (then best so far, not proven optimal)", "time_limit_s");
   registry.Bind(sub, "--max-nodes", args->options.max_nodes, "search node limit", "max_nodes");
+  registry.Bind(sub, "--max-goals", args->options.max_goals,
+                "goal literals of one partial proof before stopping (memory cap)", "max_goals");
+  registry.BindFlag(sub, "--ilp", args->ilp,
+                    "also solve each problem with the ILP back-end (GLPK) and compare costs",
+                    "ilp");
   registry.Bind(sub, "--assertion-cost", args->options.assertion_cost,
                 "cost of an open assertion without its own cost", "assertion_cost");
   registry.Bind(sub, "--observation-cost", args->defaults.observation_cost,
