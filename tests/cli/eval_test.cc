@@ -104,6 +104,68 @@ TEST(CurioEvalTable5, SameSeedGivesByteIdenticalTraces) {
   EXPECT_EQ(a["results"]["runs"][0]["trace_hash"], b["results"]["runs"][0]["trace_hash"]);
 }
 
+// A tutor who answers wrongly now and then (--noise 0.05) is recovered from by later corrections.
+// "Recovered" here: every label the robot learned that contradicts the scenario truth (an
+// update(o, c, v) with v not o's true c) is later unlearned from o (unlearn(o, c, v)) and
+// followed by an update(o, c, truth), and every answer the robot gives to the tutor's questions
+// (lines 21, 25, 30) is the true value. Seed 1, run 2 has such a noisy label (line 15: the tutor
+// tells o3's colour wrongly); the test also requires that at least one wrong label was learned,
+// so it cannot pass vacuously.
+TEST(CurioEvalTable5, NoisyTutorIsRecoveredFromByLaterCorrections) {
+  const std::string dir = CaseDir();
+  ASSERT_EQ(RunCurio({"eval", "table5", "--runs", "3", "--seed", "1", "--noise", "0.05", "--json",
+                      "--out", dir + "/runs"},
+                     dir + "/out.json"),
+            0)
+      << Content(dir + "/out.json");
+  const auto doc = Document(dir + "/out.json");
+  ASSERT_FALSE(doc.is_discarded());
+  const auto& table = doc["results"]["table5"];
+  EXPECT_GT(table["answers_given"].get<int>(), 0);
+  EXPECT_EQ(table["answers_correct"], table["answers_given"]);
+  int wrong_learned = 0;
+  for (const char* run : {"run_000", "run_001", "run_002"}) {
+    const auto truth = Document(dir + "/runs/" + run + "/truth.json");
+    ASSERT_FALSE(truth.is_discarded()) << run;
+    auto true_value = [&](const std::string& o, const std::string& c) -> std::string {
+      for (const auto& obj : truth["objects"])
+        if (obj["id"] == o) return obj[c];
+      return "";
+    };
+    struct Event {
+      std::string action, object, concept_name, value;
+    };
+    std::vector<Event> events;
+    std::istringstream in(Content(dir + "/runs/" + run + "/trace.jsonl"));
+    for (std::string line; std::getline(in, line);) {
+      const auto r = curio::json::Json::parse(line, nullptr, false);
+      ASSERT_FALSE(r.is_discarded()) << line;
+      if (r["kind"] != "robot") continue;
+      const std::string a = r["action"];
+      if (a != "update" && a != "unlearn") continue;
+      events.push_back({a, r["args"]["object"], r["args"]["concept"], r["args"]["value"]});
+    }
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const Event& e = events[i];
+      const std::string t = true_value(e.object, e.concept_name);
+      if (e.action != "update" || e.value == t) continue;
+      ++wrong_learned;
+      std::size_t unlearn = events.size(), relearn = events.size();
+      for (std::size_t j = i + 1; j < events.size(); ++j) {
+        const Event& f = events[j];
+        if (f.object != e.object || f.concept_name != e.concept_name) continue;
+        if (f.action == "unlearn" && f.value == e.value && unlearn == events.size()) unlearn = j;
+        if (f.action == "update" && f.value == t && relearn == events.size()) relearn = j;
+      }
+      EXPECT_LT(unlearn, events.size())
+          << run << ": " << e.object << " " << e.concept_name << "=" << e.value << " never unlearned";
+      EXPECT_LT(relearn, events.size())
+          << run << ": " << e.object << " " << e.concept_name << " never relearned as " << t;
+    }
+  }
+  EXPECT_GE(wrong_learned, 1);
+}
+
 TEST(CurioEvalLearning, WritesDeterministicCsvAndSvg) {
   const std::string dir = CaseDir();
   for (const char* name : {"a", "b"}) {
