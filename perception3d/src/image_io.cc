@@ -6,8 +6,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <exception>
+#include <filesystem>
+#include <fstream>
+#include <utility>
 
 #include "curio/core/file.h"
 #include "curio/core/text.h"
@@ -31,8 +36,69 @@ std::string DepthName(int depth) {
   }
 }
 
+// Resource bounds (sensor frames are far below them), checked on the file's header before it is
+// read whole or decoded.
+constexpr std::uint64_t kMaxImagePixels = std::uint64_t{1} << 24;  // 16.8 M pixels (4096 x 4096).
+constexpr std::size_t kMaxImageFileBytes = std::size_t{256} << 20;
+
+std::uint32_t Unsigned(const unsigned char* p, int bytes, bool big_endian) {
+  std::uint32_t v = 0;
+  for (int k = 0; k < bytes; ++k) {
+    const unsigned char b = big_endian ? p[k] : p[bytes - 1 - k];
+    v = (v << 8) | b;
+  }
+  return v;
+}
+
+// Width and height from a PNG's IHDR or a TIFF's first IFD (0 x 0 when not found); InvalidData
+// when the file is none of the formats read here.
+Result<std::pair<std::uint64_t, std::uint64_t>> DeclaredSize(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[32] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  const auto got = static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0));
+  if (got == 0) return InvalidData("empty file (0 bytes)", At(path));
+  const bool png = got >= 24 && std::memcmp(head, "\x89PNG\r\n\x1a\n", 8) == 0;
+  const bool tiff_le = got >= 8 && std::memcmp(head, "II*\0", 4) == 0;
+  const bool tiff_be = got >= 8 && std::memcmp(head, "MM\0*", 4) == 0;
+  const bool jpeg = got >= 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF;
+  if (!png && !tiff_le && !tiff_be && !jpeg)
+    return InvalidData("cannot decode image (not a PNG/TIFF/JPEG file, or corrupt)", At(path));
+  if (png) return std::pair<std::uint64_t, std::uint64_t>{Unsigned(head + 16, 4, true), Unsigned(head + 20, 4, true)};
+  if (jpeg) return std::pair<std::uint64_t, std::uint64_t>{0, 0};  // OpenCV's own limit applies.
+  // TIFF: the first IFD's ImageWidth (256) and ImageLength (257), SHORT or LONG.
+  const bool be = tiff_be;
+  in.clear();
+  in.seekg(Unsigned(head + 4, 4, be));
+  unsigned char count_bytes[2] = {};
+  in.read(reinterpret_cast<char*>(count_bytes), 2);
+  const std::uint32_t entries = in.gcount() == 2 ? std::min<std::uint32_t>(Unsigned(count_bytes, 2, be), 4096) : 0;
+  std::uint64_t w = 0, h = 0;
+  for (std::uint32_t e = 0; e < entries; ++e) {
+    unsigned char entry[12];
+    in.read(reinterpret_cast<char*>(entry), 12);
+    if (in.gcount() != 12) break;
+    const std::uint32_t tag = Unsigned(entry, 2, be), type = Unsigned(entry + 2, 2, be);
+    const std::uint32_t value = type == 3 ? Unsigned(entry + 8, 2, be) : Unsigned(entry + 8, 4, be);
+    if (tag == 256) w = value;
+    if (tag == 257) h = value;
+  }
+  return std::pair<std::uint64_t, std::uint64_t>{w, h};
+}
+
 Result<cv::Mat> Decode(const std::string& path) {
-  CURIO_ASSIGN_OR_RETURN(std::string bytes, ReadFile(path));
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status) || std::filesystem::is_directory(status))
+    return ReadFile(path).status();  // its NotFound / InvalidData message.
+  CURIO_ASSIGN_OR_RETURN(const auto size, DeclaredSize(path));
+  if (size.first * size.second > kMaxImagePixels)
+    return ResourceExhausted(fmt::format("image header declares {} x {} pixels; at most {} pixels are read",
+                                         size.first, size.second, kMaxImagePixels),
+                             At(path));
+  ReadFileOptions limits;
+  limits.max_bytes = kMaxImageFileBytes;
+  CURIO_ASSIGN_OR_RETURN(std::string bytes, ReadFile(path, limits));
   if (bytes.empty()) return InvalidData("empty file (0 bytes)", At(path));
   cv::Mat image;
   try {

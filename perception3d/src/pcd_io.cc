@@ -8,8 +8,10 @@
 #include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "curio/core/file.h"
 #include "curio/perception3d/io.h"
@@ -127,13 +129,106 @@ Result<OrganizedCloud> Convert(const pcl::PCLPointCloud2& blob, const std::strin
   return cloud;
 }
 
+// Resource bounds (a frame of a depth sensor is far below them): refused before PCL allocates.
+constexpr std::uint64_t kMaxPcdPoints = std::uint64_t{1} << 24;  // 16.8 M points (4096 x 4096).
+constexpr std::uint64_t kMaxPcdDataBytes = std::uint64_t{1} << 30;  // decoded point records.
+constexpr std::size_t kMaxPcdHeaderBytes = 64 * 1024;
+
+// The header figures that decide how much PCL would allocate, read by us first (PCL's
+// readHeader sizes its buffer from WIDTH x HEIGHT before any check).
+struct HeaderSize {
+  std::uint64_t width = 0, height = 0, points = 0, point_step = 0, values = 0;
+  std::string data;  // ascii, binary, binary_compressed
+  std::size_t header_bytes = 0;
+  bool complete = false;  // a DATA line was found and every figure parsed.
+};
+
+HeaderSize ScanHeader(const std::string& head) {
+  HeaderSize h;
+  std::vector<std::uint64_t> sizes, counts;
+  std::size_t pos = 0;
+  while (pos < head.size()) {
+    const std::size_t eol = head.find('\n', pos);
+    if (eol == std::string::npos) return h;  // the header does not end within what was read.
+    std::istringstream line(head.substr(pos, eol - pos));
+    pos = eol + 1;
+    std::string key;
+    line >> key;
+    auto numbers = [&line](std::vector<std::uint64_t>& out) {
+      std::uint64_t v = 0;
+      while (line >> v) out.push_back(v);
+    };
+    if (key == "SIZE") {
+      numbers(sizes);
+    } else if (key == "COUNT") {
+      numbers(counts);
+    } else if (key == "WIDTH") {
+      line >> h.width;
+    } else if (key == "HEIGHT") {
+      line >> h.height;
+    } else if (key == "POINTS") {
+      line >> h.points;
+    } else if (key == "DATA") {
+      line >> h.data;
+      h.header_bytes = pos;
+      if (counts.empty()) counts.assign(sizes.size(), 1);
+      if (sizes.empty() || counts.size() != sizes.size()) return h;
+      for (std::size_t k = 0; k < sizes.size(); ++k) {
+        h.point_step += sizes[k] * counts[k];
+        h.values += counts[k];
+      }
+      h.complete = h.point_step > 0 && h.point_step < (std::uint64_t{1} << 20);
+      return h;
+    }
+  }
+  return h;
+}
+
+// Refuses a header whose point data could not be in the file or exceeds the bounds.
+Status CheckDeclaredSize(const std::string& path, std::uintmax_t file_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(std::min<std::uintmax_t>(file_bytes, kMaxPcdHeaderBytes), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  const HeaderSize h = ScanHeader(head);
+  if (!h.complete) {
+    if (file_bytes > kMaxPcdHeaderBytes)
+      return InvalidData(fmt::format("not a valid PCD file (no DATA line in the first {} bytes)",
+                                     kMaxPcdHeaderBytes),
+                         At(path));
+    return Status::Ok();  // PCL's reader gives its own message.
+  }
+  const std::uint64_t n = h.width * h.height;  // each < 2^32: no overflow.
+  if (n > kMaxPcdPoints || h.points > kMaxPcdPoints)
+    return ResourceExhausted(
+        fmt::format("header declares {} x {} points ({} in all); at most {} points are read",
+                    h.width, h.height, std::max(n, h.points), kMaxPcdPoints),
+        {path, 0, 0, "WIDTH"});
+  if (n * h.point_step > kMaxPcdDataBytes)
+    return ResourceExhausted(fmt::format("header declares {} points of {} bytes; at most {} bytes are read",
+                                         n, h.point_step, kMaxPcdDataBytes),
+                             {path, 0, 0, "SIZE"});
+  const std::uint64_t data_bytes = file_bytes - std::min<std::uintmax_t>(file_bytes, h.header_bytes);
+  // Binary data is the records themselves; ascii takes at least two characters per value.
+  const std::uint64_t needed = h.data == "binary" ? n * h.point_step : h.data == "ascii" ? 2 * n * h.values : 0;
+  if (data_bytes < needed)
+    return InvalidData(fmt::format("truncated PCD data: the header declares {} points ({} bytes of {} data at "
+                                   "least), the file holds {} bytes after the header",
+                                   n, needed, h.data, data_bytes),
+                       At(path));
+  return Status::Ok();
+}
+
 }  // namespace
 
 Result<OrganizedCloud> ReadPcd(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) return NotFound("no such file", At(path));
   if (std::filesystem::is_directory(path, ec)) return InvalidData("is a directory", At(path));
-  if (std::filesystem::file_size(path, ec) == 0) return InvalidData("empty file (0 bytes)", At(path));
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  if (ec) return IoError(fmt::format("cannot read: {}", ec.message()), At(path));
+  if (file_bytes == 0) return InvalidData("empty file (0 bytes)", At(path));
+  CURIO_RETURN_IF_ERROR(CheckDeclaredSize(path, file_bytes));
   pcl::PCLPointCloud2 blob;
   Eigen::Vector4f origin;
   Eigen::Quaternionf orientation;

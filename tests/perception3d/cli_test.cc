@@ -74,7 +74,7 @@ TEST(perception3dCli, MissingPcdExits66) {
 
 TEST(perception3dCli, TruncatedPcdExits65) {
   const std::string path = kData + "/truncated.pcd";
-  ExpectFailure(Curio("attend " + Q(path)), 65, {path, "corrupt or truncated PCD data"});
+  ExpectFailure(Curio("attend " + Q(path)), 65, {path, "truncated PCD data"});
 }
 
 TEST(perception3dCli, CorruptPcdHeaderExits65) {

@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "curio/core/file.h"
@@ -56,7 +59,8 @@ TEST(perception3dReadPcd, TruncatedBinaryDataIsInvalidData) {
   ASSERT_FALSE(cloud.ok());
   EXPECT_EQ(cloud.error().code(), StatusCode::kInvalidData);
   EXPECT_EQ(cloud.error().ToString(),
-            Data("truncated.pcd") + ": corrupt or truncated PCD data (PCL reader error -1)");
+            Data("truncated.pcd") + ": truncated PCD data: the header declares 16 points (256 bytes of "
+                                    "binary data at least), the file holds 100 bytes after the header");
 }
 
 TEST(perception3dReadPcd, CorruptHeaderIsInvalidData) {
@@ -296,6 +300,124 @@ TEST(perception3dFixtures, GrabberTiffBackProjectsExactlyOntoPcd) {
   EXPECT_EQ(valid, 271575U);
   EXPECT_EQ(mismatched, 0U);
   EXPECT_EQ(colour_mismatch, 0U);
+}
+
+// Resource bounds: absurd declared sizes and huge garbage files are refused from their headers,
+// in bounded memory. Inputs are generated per case (a sparse file stands for 100 MB of garbage).
+std::string CaseDir(const std::string& name) {
+  const std::string dir = kOut + "/bounds_" + name;
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes, std::uintmax_t total_size = 0) {
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  if (total_size > bytes.size()) std::filesystem::resize_file(path, total_size);  // sparse.
+}
+
+long PeakRssKb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+std::string PcdHeader(const std::string& width, const std::string& height, const std::string& data) {
+  return "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " + width +
+         "\nHEIGHT " + height + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA " + data + "\n";
+}
+
+TEST(perception3dBounds, PcdDeclaringAMillionByAMillionPointsIsRefused) {
+  const std::string path = CaseDir("huge_grid") + "/huge.pcd";
+  WriteBytes(path, PcdHeader("1000000", "1000000", "binary") + std::string(64, '\0'));
+  const long before = PeakRssKb();
+  auto cloud = ReadPcd(path);
+  ASSERT_FALSE(cloud.ok());
+  EXPECT_EQ(cloud.error().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(cloud.error().ToString(),
+            path + ": field \"WIDTH\": header declares 1000000 x 1000000 points (1000000000000 in all); "
+                   "at most 16777216 points are read");
+  EXPECT_LT(PeakRssKb() - before, 32 * 1024);
+}
+
+TEST(perception3dBounds, PcdDeclaringMoreBinaryDataThanTheFileHoldsIsRefused) {
+  const std::string path = CaseDir("short_binary") + "/short.pcd";
+  const std::string header = PcdHeader("4000", "4000", "binary");
+  WriteBytes(path, header + std::string(120, '\0'));
+  const long before = PeakRssKb();
+  auto cloud = ReadPcd(path);
+  ASSERT_FALSE(cloud.ok());
+  EXPECT_EQ(cloud.error().code(), StatusCode::kInvalidData);
+  EXPECT_EQ(cloud.error().ToString(),
+            path + ": truncated PCD data: the header declares 16000000 points (192000000 bytes of binary "
+                   "data at least), the file holds 120 bytes after the header");
+  EXPECT_LT(PeakRssKb() - before, 32 * 1024);  // not the 192 MB the header asks for.
+}
+
+TEST(perception3dBounds, PcdDeclaringMoreAsciiPointsThanTheFileCanHoldIsRefused) {
+  const std::string path = CaseDir("short_ascii") + "/short.pcd";
+  WriteBytes(path, PcdHeader("4000", "4000", "ascii") + "0 0 1\n");
+  auto cloud = ReadPcd(path);
+  ASSERT_FALSE(cloud.ok());
+  EXPECT_EQ(cloud.error().code(), StatusCode::kInvalidData);
+  EXPECT_EQ(cloud.error().ToString(),
+            path + ": truncated PCD data: the header declares 16000000 points (96000000 bytes of ascii "
+                   "data at least), the file holds 6 bytes after the header");
+}
+
+TEST(perception3dBounds, HundredMegabyteGarbagePcdIsRefusedFromItsHead) {
+  const std::string path = CaseDir("garbage_pcd") + "/garbage.pcd";
+  WriteBytes(path, "\x7f\x45garbage that is no PCD header", std::uintmax_t{100} << 20);
+  const long before = PeakRssKb();
+  auto cloud = ReadPcd(path);
+  ASSERT_FALSE(cloud.ok());
+  EXPECT_EQ(cloud.error().code(), StatusCode::kInvalidData);
+  EXPECT_EQ(cloud.error().ToString(), path + ": not a valid PCD file (no DATA line in the first 65536 bytes)");
+  EXPECT_LT(PeakRssKb() - before, 32 * 1024);
+}
+
+TEST(perception3dBounds, PngDeclaringHugeImageIsRefused) {
+  const std::string path = CaseDir("huge_png") + "/huge.png";
+  // Signature and an IHDR chunk of 100000 x 100000 16-bit grey pixels, then nothing.
+  std::string png = "\x89PNG\r\n\x1a\n";
+  png += std::string("\0\0\0\x0dIHDR", 8);
+  png += std::string("\x00\x01\x86\xa0\x00\x01\x86\xa0\x10\x00\x00\x00\x00", 13);
+  png += std::string(4, '\0');  // CRC (not checked before the size).
+  WriteBytes(path, png);
+  auto d = ReadDepthImage(path, 0.001);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(d.error().ToString(),
+            path + ": image header declares 100000 x 100000 pixels; at most 16777216 pixels are read");
+}
+
+TEST(perception3dBounds, TiffDeclaringHugeImageIsRefused) {
+  const std::string path = CaseDir("huge_tiff") + "/huge.tiff";
+  // Little-endian TIFF, IFD at 8 with two entries: ImageWidth and ImageLength (LONG) = 10^6.
+  std::string tiff("II*\0\x08\0\0\0", 8);
+  tiff += std::string("\x02\0", 2);
+  tiff += std::string("\x00\x01\x04\x00\x01\x00\x00\x00\x40\x42\x0f\x00", 12);
+  tiff += std::string("\x01\x01\x04\x00\x01\x00\x00\x00\x40\x42\x0f\x00", 12);
+  tiff += std::string(4, '\0');
+  WriteBytes(path, tiff);
+  auto d = ReadDepthImage(path, 0.001);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.error().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(d.error().ToString(),
+            path + ": image header declares 1000000 x 1000000 pixels; at most 16777216 pixels are read");
+}
+
+TEST(perception3dBounds, HundredMegabyteGarbageImageIsRefusedFromItsHead) {
+  const std::string path = CaseDir("garbage_png") + "/garbage.png";
+  WriteBytes(path, "not an image at all", std::uintmax_t{100} << 20);
+  const long before = PeakRssKb();
+  auto c = ReadColorImage(path);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().code(), StatusCode::kInvalidData);
+  EXPECT_EQ(c.error().ToString(), path + ": cannot decode image (not a PNG/TIFF/JPEG file, or corrupt)");
+  EXPECT_LT(PeakRssKb() - before, 32 * 1024);  // the file is not read whole.
 }
 
 }  // namespace
