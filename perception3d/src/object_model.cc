@@ -74,7 +74,10 @@ using PointT = pcl::PointXYZRGB;
 
 // The observation as a grid: organized clouds are used as they are, unorganized ones (segmented
 // models) are rendered into a virtual image with the given intrinsics.
-OrganizedCloud ToGrid(const ObjectObservation& obs, std::vector<std::uint8_t>& mask) {
+// `rendered` holds the virtual image when one is needed; the returned grid is either it or the
+// observation's own cloud (not copied: a frame is 5 MB).
+const OrganizedCloud& ToGrid(const ObjectObservation& obs, std::vector<std::uint8_t>& mask,
+                             OrganizedCloud& rendered) {
   const OrganizedCloud& c = *obs.cloud;
   if (c.is_organized()) {
     mask = obs.mask;
@@ -94,11 +97,10 @@ OrganizedCloud ToGrid(const ObjectObservation& obs, std::vector<std::uint8_t>& m
   }
   const int w = obs.intrinsics.width > 0 ? obs.intrinsics.width : kDefaultWidth;
   const int h = obs.intrinsics.height > 0 ? obs.intrinsics.height : kDefaultHeight;
-  OrganizedCloud grid =
-      RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), obs.intrinsics, w, h);
-  mask.assign(grid.size(), 0);
-  for (std::size_t i = 0; i < grid.size(); ++i) mask[i] = grid.IsValid(i) ? 1 : 0;
-  return grid;
+  rendered = RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), obs.intrinsics, w, h);
+  mask.assign(rendered.size(), 0);
+  for (std::size_t i = 0; i < rendered.size(); ++i) mask[i] = rendered.IsValid(i) ? 1 : 0;
+  return rendered;
 }
 
 // 3D point at a (sub)pixel: the nearest valid grid point within a 3x3 window.
@@ -176,7 +178,8 @@ bool GridNormal(const OrganizedCloud& grid, const std::vector<std::uint8_t>& mas
   if (n < 5) return false;
   const Eigen::Vector3d mean = sum / n;
   const Eigen::Matrix3d cov = outer / n - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(cov);  // closed form for 3 x 3 (Eigen's Smith 1961 method)
   Eigen::Vector3d normal = es.eigenvectors().col(0);
   if (normal.dot(p.cast<double>()) > 0.0) normal = -normal;  // towards the camera at the origin
   const Eigen::Vector3d ev = es.eigenvalues();
@@ -201,7 +204,8 @@ Result<ViewFeatures> ExtractFeatures(const ObjectModelOptions& options,
                                    obs.cloud->size()));
   }
   std::vector<std::uint8_t> mask;
-  OrganizedCloud grid = ToGrid(obs, mask);
+  OrganizedCloud rendered;
+  const OrganizedCloud& grid = ToGrid(obs, mask, rendered);
   const std::size_t masked =
       static_cast<std::size_t>(std::count_if(mask.begin(), mask.end(), [](auto m) { return m != 0; }));
   if (masked == 0) return InvalidData("observation mask selects no valid point");
@@ -466,6 +470,10 @@ RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector
   };
   double best_count = 0.0;
   Eigen::Isometry3d best_T = Eigen::Isometry3d::Identity();
+  double total_weight = 0.0;
+  for (std::size_t i = 0; i < n; ++i) total_weight += weight(i);
+  constexpr int kMinRansacIterations = 100;
+  int needed = iterations;
   for (int it = 0; it < iterations; ++it) {
     int i = static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(n)));
     int j = static_cast<int>(rng.UniformInt(static_cast<std::uint64_t>(n)));
@@ -488,7 +496,15 @@ RigidFit RansacRigid(const std::vector<Eigen::Vector3f>& from, const std::vector
     if (c3 > best_count) {
       best_count = c3;
       best_T = T;
+      // Adaptive stopping (Hartley & Zisserman 2004 §4.7.1): enough samples that one of them is
+      // all inliers with probability 0.999, given the best inlier share so far.
+      const double w = std::min(1.0, best_count / total_weight);
+      const double all_in = w * w * w;
+      needed = all_in >= 1.0 ? kMinRansacIterations
+                             : std::max(kMinRansacIterations,
+                                        static_cast<int>(std::ceil(std::log(1e-3) / std::log1p(-all_in))));
     }
+    if (it + 1 >= needed) break;
   }
   if (best_count <= 0.0) return best;
   // Refine on the inliers twice (the inlier set can grow after the first refit).

@@ -314,7 +314,7 @@ TEST_F(ObjectModelSynthetic, CalibrationLearnsFallingViewSuccessAndRisingConfide
   EXPECT_GT(model.confidence_calibration.a, 0.0);
 }
 
-TEST_F(ObjectModelSynthetic, SaveLoadGivesIdenticalRecognitionAndRefusesDamagedFiles) {
+TEST_F(ObjectModelSynthetic, SaveLoadGivesIdenticalRecognition) {
   ObjectModel model;
   model.label = "box";
   const ObjectModelOptions o = FastOptions();
@@ -330,35 +330,75 @@ TEST_F(ObjectModelSynthetic, SaveLoadGivesIdenticalRecognitionAndRefusesDamagedF
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->detections[0].inliers, b->detections[0].inliers);
   EXPECT_EQ(a->detections[0].camera_T_model.matrix(), b->detections[0].camera_T_model.matrix());
-
-  std::string bytes = *ReadFile(path);
-  const std::string damaged = std::string(CURIO_TEST_OUTPUT_DIR) + "/damaged.model";
-  ASSERT_TRUE(WriteFileAtomically(damaged, bytes.substr(0, bytes.size() / 2)).ok());
-  auto t = LoadObjectModel(damaged);
-  ASSERT_FALSE(t.ok());
-  EXPECT_EQ(t.error().code(), StatusCode::kInvalidData);
-  EXPECT_NE(t.error().message().find("damaged.model: truncated model file"), std::string::npos) << t.error();
-  std::string flipped = bytes;
-  flipped[flipped.size() / 2] = static_cast<char>(flipped[flipped.size() / 2] ^ 0x5A);
-  ASSERT_TRUE(WriteFileAtomically(damaged, flipped).ok());
-  EXPECT_NE(LoadObjectModel(damaged).error().message().find("checksum mismatch"), std::string::npos);
-  ASSERT_TRUE(WriteFileAtomically(damaged, "not a model").ok());
-  EXPECT_NE(LoadObjectModel(damaged).error().message().find("not a curio object model"), std::string::npos);
-  std::string newer = bytes;
-  newer[8] = 9;
-  ASSERT_TRUE(WriteFileAtomically(damaged, newer).ok());
-  EXPECT_EQ(LoadObjectModel(damaged).error().code(), StatusCode::kUnsupported);
-  EXPECT_EQ(LoadObjectModel(path + ".missing").error().code(), StatusCode::kNotFound);
 }
 
-TEST(ObjectModelBadInput, EmptyMaskAndFeaturelessViewsAreRefused) {
+// One saved model file per test case (cases run in parallel processes).
+std::string SavedModel(const std::string& name) {
+  const TexturedBox box = MakeBox(7, 0.09, 0.07, 0.2, 0.002);
+  ObjectModel model;
+  model.label = "box";
+  OrganizedCloud view = RenderPoints(box.points, box.colors, CameraTWorld(0, 30), Kinect(), 640, 480, 0.002);
+  EXPECT_TRUE(AddView(FastOptions(), ObjectObservation{&view, {}, Kinect()}, model).ok());
+  const std::string path = std::string(CURIO_TEST_OUTPUT_DIR) + "/" + name + ".model";
+  EXPECT_TRUE(SaveObjectModel(path, model).ok());
+  return path;
+}
+
+TEST(ObjectModelFile, TruncatedFileIsRefusedWithItsName) {
+  const std::string path = SavedModel("truncated");
+  const std::string bytes = *ReadFile(path);
+  ASSERT_TRUE(WriteFileAtomically(path, bytes.substr(0, bytes.size() / 2)).ok());
+  auto t = LoadObjectModel(path);
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().code(), StatusCode::kInvalidData);
+  EXPECT_NE(t.error().message().find("truncated.model: truncated model file"), std::string::npos) << t.error();
+}
+
+TEST(ObjectModelFile, FlippedByteFailsTheChecksum) {
+  const std::string path = SavedModel("flipped");
+  std::string bytes = *ReadFile(path);
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x5A);
+  ASSERT_TRUE(WriteFileAtomically(path, bytes).ok());
+  auto t = LoadObjectModel(path);
+  ASSERT_FALSE(t.ok());
+  EXPECT_EQ(t.error().code(), StatusCode::kInvalidData);
+  EXPECT_NE(t.error().message().find("checksum mismatch"), std::string::npos) << t.error();
+}
+
+TEST(ObjectModelFile, ForeignFileIsNotAModel) {
+  const std::string path = std::string(CURIO_TEST_OUTPUT_DIR) + "/foreign.model";
+  ASSERT_TRUE(WriteFileAtomically(path, "not a model").ok());
+  auto t = LoadObjectModel(path);
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.error().message().find("not a curio object model"), std::string::npos) << t.error();
+}
+
+TEST(ObjectModelFile, NewerVersionIsUnsupported) {
+  const std::string path = SavedModel("newer");
+  std::string bytes = *ReadFile(path);
+  bytes[8] = 9;  // the version word follows the 8-byte magic
+  ASSERT_TRUE(WriteFileAtomically(path, bytes).ok());
+  EXPECT_EQ(LoadObjectModel(path).error().code(), StatusCode::kUnsupported);
+}
+
+TEST(ObjectModelFile, MissingFileIsNotFound) {
+  EXPECT_EQ(LoadObjectModel(std::string(CURIO_TEST_OUTPUT_DIR) + "/absent.model").error().code(),
+            StatusCode::kNotFound);
+}
+
+TEST(ObjectModelBadInput, EmptyMaskIsRefused) {
   ObjectModel model;
   OrganizedCloud cloud(640, 480, true);
-  const ObjectModelOptions o = FastOptions();
-  auto empty = AddView(o, ObjectObservation{&cloud, {}, Kinect()}, model);
+  auto empty = AddView(FastOptions(), ObjectObservation{&cloud, {}, Kinect()}, model);
   ASSERT_FALSE(empty.ok());
   EXPECT_EQ(empty.error().message(), "observation mask selects no valid point");
-  // A uniformly grey speck of 3 x 3 points: nothing for SIFT or SHOT to describe.
+  auto scene = Recognise(FastOptions(), {&model}, ObjectObservation{&cloud, {}, Kinect()});
+  ASSERT_FALSE(scene.ok());
+  EXPECT_EQ(scene.error().code(), StatusCode::kInvalidData);
+}
+
+// A uniformly grey speck of 3 x 3 points: nothing for SIFT or SHOT to describe.
+OrganizedCloud GreySpeck() {
   std::vector<Eigen::Vector3f> pts;
   std::vector<Rgb8> cols;
   for (double x = -0.002; x <= 0.0021; x += 0.002)
@@ -366,14 +406,34 @@ TEST(ObjectModelBadInput, EmptyMaskAndFeaturelessViewsAreRefused) {
       pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.8f);
       cols.push_back(Rgb8{120, 120, 120});
     }
-  OrganizedCloud flat = RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), Kinect(), 640, 480);
-  auto featureless = AddView(o, ObjectObservation{&flat, {}, Kinect()}, model);
+  return RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), Kinect(), 640, 480);
+}
+
+TEST(ObjectModelBadInput, ViewWithoutFeaturesIsRefused) {
+  ObjectModel model;
+  OrganizedCloud flat = GreySpeck();
+  auto featureless = AddView(FastOptions(), ObjectObservation{&flat, {}, Kinect()}, model);
   ASSERT_FALSE(featureless.ok());
+  EXPECT_EQ(featureless.error().code(), StatusCode::kInvalidData);
   EXPECT_NE(featureless.error().message().find("too few features"), std::string::npos) << featureless.error();
-  std::vector<std::uint8_t> wrong_mask(10, 1);
-  auto mismatch = AddView(o, ObjectObservation{&flat, wrong_mask, Kinect()}, model);
-  EXPECT_NE(mismatch.error().message().find("mask has 10 entries"), std::string::npos);
-  EXPECT_FALSE(Recognise(o, {&model}, ObjectObservation{&flat, {}, Kinect()}).ok()) << "model without views";
+  EXPECT_TRUE(model.views.empty());
+}
+
+TEST(ObjectModelBadInput, MaskOfTheWrongSizeIsRefused) {
+  ObjectModel model;
+  OrganizedCloud flat = GreySpeck();
+  auto mismatch = AddView(FastOptions(), ObjectObservation{&flat, std::vector<std::uint8_t>(10, 1), Kinect()}, model);
+  ASSERT_FALSE(mismatch.ok());
+  EXPECT_EQ(mismatch.error().message(), "mask has 10 entries, the cloud 307200 points");
+}
+
+TEST(ObjectModelBadInput, ModelWithoutViewsIsRefused) {
+  ObjectModel model;
+  model.label = "nothing";
+  OrganizedCloud flat = GreySpeck();
+  auto r = Recognise(FastOptions(), {&model}, ObjectObservation{&flat, {}, Kinect()});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message(), "model 'nothing' has no views");
 }
 
 // Real data: the segmented milk carton learned as a model is found in the clutter scene of PCL's

@@ -96,7 +96,7 @@ struct ObjectModelOptions {
   double shot_max_distance = 0.25;   // max squared descriptor distance of a SHOT match; > 0.
   double surface_leaf_m = 0.002;     // subsampling of surface points kept for rendering; > 0.
   double shot_surface_leaf_m = 0.004;  // subsampling of the surface normals/SHOT work on; > 0.
-  int ransac_iterations = 2000;      // >= 1.
+  int ransac_iterations = 2000;      // at most; stops early once 0.999-sure (adaptive); >= 1.
   double inlier_threshold_m = 0.01;  // RANSAC inlier distance; > 0.
   int min_inliers = 10;              // fewer inliers = not found / view not aligned; >= 3.
   bool bundle_adjust = true;         // refine all views after adding one.
