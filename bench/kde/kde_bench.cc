@@ -27,7 +27,7 @@ const char* const kSets[] = {"iris.csv", "wine_data.csv", "breast_cancer.csv"};
 
 // Variants: 0 George's learner defaults (odKDE, diagonal bandwidth, normal-reference pilot),
 // 1 exact bandwidth, 2 reconstructive oKDE compression, 3 two-stage pilot, 4 the other
-// compression hierarchy (principal split <-> centroid linkage).
+// compression hierarchy (principal split <-> centroid linkage), 5 the shared low-sample kernel.
 ConceptLearnerOptions BenchOptions(int variant) {
   ConceptLearnerOptions o;
   if (variant == 1) o.kde.bandwidth_method = BandwidthMethod::kExact;
@@ -38,6 +38,7 @@ ConceptLearnerOptions BenchOptions(int variant) {
         o.kde.compression_hierarchy == CompressionHierarchy::kPrincipalSplit
             ? CompressionHierarchy::kCentroidLinkage
             : CompressionHierarchy::kPrincipalSplit;
+  if (variant == 5) o.kde.low_sample_shared_kernel = true;
   return o;
 }
 
@@ -125,16 +126,24 @@ void BM_Uci_OnlineKde(benchmark::State& state) {
 }
 // Args: data set (0 iris, 1 wine, 2 breast cancer), variant (see BenchOptions).
 BENCHMARK(BM_Uci_OnlineKde)
-    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3, 4}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3, 4, 5}})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 
 // Few-shot curve (1, 2, 3, 5, 10 labelled samples per class, 5 seeds): accuracy and how often
-// "unknown" wins; written as kde_fewshot_<set>.csv in the working directory.
+// "unknown" wins; written as kde_fewshot_<set>.csv in the working directory. Args: data set,
+// learner (0 defaults; for the wine dip analysis in docs/kde.md: 1 low-sample prior nu = d instead
+// of 1, 2 no low-sample prior, 3 null-space regulariser 0.2 as George, 4 the shared low-sample
+// kernel while a model has fewer samples than dimensions).
 void BM_FewShot_Uci(benchmark::State& state) {
   const std::string name = kSets[static_cast<std::size_t>(state.range(0))];
   const std::optional<Dataset> data = Load(state, std::string(CURIO_FIXTURES_DIR) + "/uci/" + name);
   if (!data) return;
+  ConceptLearnerOptions opts;
+  if (state.range(1) == 1) opts.kde.low_sample_prior = data->dim();
+  if (state.range(1) == 2) opts.kde.low_sample_prior = 0.0;
+  if (state.range(1) == 3) opts.kde.null_regularizer = 0.2;
+  if (state.range(1) == 4) opts.kde.low_sample_shared_kernel = true;
   for (auto _ : state) {
     std::string csv = "shots_per_class,seed,accuracy,accuracy_with_unknown,unknown_rate\n";
     for (int k : {1, 2, 3, 5, 10}) {
@@ -143,7 +152,7 @@ void BM_FewShot_Uci(benchmark::State& state) {
         StreamOptions so;
         so.seed = static_cast<std::uint64_t>(seed);
         so.max_per_class = k;
-        const Result<StreamResult> r = RunStream({}, *data, so);
+        const Result<StreamResult> r = RunStream(opts, *data, so);
         if (!r.ok()) {
           state.SkipWithError(r.error().ToString().c_str());
           return;
@@ -160,12 +169,16 @@ void BM_FewShot_Uci(benchmark::State& state) {
       state.counters[fmt::format("acc_{}", k)] = acc / kSeeds;
       state.counters[fmt::format("unknown_{}", k)] = unk / kSeeds;
     }
-    const std::string out = "kde_fewshot_" + name;
+    const std::string out =
+        state.range(1) == 0 ? "kde_fewshot_" + name : fmt::format("kde_fewshot_v{}_{}", state.range(1), name);
     if (Status st = WriteFileAtomically(out, csv); !st.ok())
       state.SkipWithError(st.ToString().c_str());
   }
 }
-BENCHMARK(BM_FewShot_Uci)->DenseRange(0, 2)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FewShot_Uci)
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2, 3, 4}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 // A further real data set, not in the fixtures: scikit-learn's digits (python3-sklearn, 1797 8x8
 // images, d = 64, 10 classes), same protocol (stratified 50/50, z-scored on the training half, one

@@ -300,25 +300,38 @@ Status ConceptLearner::Correct(const Eigen::VectorXd& x,
   return Learn(x, right);
 }
 
+ConceptLearner::Evaluators ConceptLearner::EvaluatorsOf(const std::vector<OnlineKde>& models) const {
+  Evaluators e;
+  e.n_all = options_.unknown_pseudo_count;
+  for (const OnlineKde& m : models) e.n_all += m.effective_sample_count();
+  for (std::size_t c = 0; c < models.size(); ++c) {
+    if (models[c].empty()) continue;
+    e.values.push_back(static_cast<int>(c));
+    e.log_prior.push_back(std::log(models[c].effective_sample_count() / e.n_all));
+    e.kde.emplace_back(models[c].KdeMarginal(selected_));
+  }
+  e.unknown = MixtureEvaluator(Marginal({UnknownModel()}, selected_));
+  e.log_prior_unknown = std::log(options_.unknown_pseudo_count / e.n_all);
+  return e;
+}
+
 ConceptPosterior ConceptLearner::PosteriorOf(const Eigen::VectorXd& x,
                                              const std::vector<OnlineKde>& models) const {
+  return PosteriorWith(x, EvaluatorsOf(models), models.size());
+}
+
+ConceptPosterior ConceptLearner::PosteriorWith(const Eigen::VectorXd& x, const Evaluators& e,
+                                               std::size_t num_values) const {
   ConceptPosterior post;
-  post.probabilities.assign(models.size(), 0.0);
-  double n_all = options_.unknown_pseudo_count;
-  for (const OnlineKde& m : models) n_all += m.effective_sample_count();
+  post.probabilities.assign(num_values, 0.0);
   const Eigen::VectorXd xs = Select(x, selected_);
   std::vector<double> logs;
   std::vector<int> who;
-  for (std::size_t c = 0; c < models.size(); ++c) {
-    if (models[c].empty()) continue;
-    const double prior = models[c].effective_sample_count() / n_all;
-    const MixtureEvaluator e(models[c].KdeMarginal(selected_));
-    logs.push_back(std::log(prior) + e.LogDensity(xs));
-    who.push_back(static_cast<int>(c));
+  for (std::size_t i = 0; i < e.values.size(); ++i) {
+    logs.push_back(e.log_prior[i] + e.kde[i].LogDensity(xs));
+    who.push_back(e.values[i]);
   }
-  const Gaussian unk = UnknownModel();
-  const MixtureEvaluator eu(Marginal({unk}, selected_));
-  logs.push_back(std::log(options_.unknown_pseudo_count / n_all) + eu.LogDensity(xs));
+  logs.push_back(e.log_prior_unknown + e.unknown.LogDensity(xs));
   who.push_back(-1);
   const double lse = LogSumExp(logs);
   post.unknown = 0.0;
@@ -345,6 +358,16 @@ ConceptPosterior ConceptLearner::PosteriorOf(const Eigen::VectorXd& x,
 Result<ConceptPosterior> ConceptLearner::Posterior(const Eigen::VectorXd& x) const {
   CURIO_RETURN_IF_ERROR(CheckPoint(x));
   return PosteriorOf(x, models_);
+}
+
+Result<std::vector<ConceptPosterior>> ConceptLearner::Posteriors(
+    std::span<const Eigen::VectorXd> xs) const {
+  for (const Eigen::VectorXd& x : xs) CURIO_RETURN_IF_ERROR(CheckPoint(x));
+  const Evaluators e = EvaluatorsOf(models_);
+  std::vector<ConceptPosterior> out;
+  out.reserve(xs.size());
+  for (const Eigen::VectorXd& x : xs) out.push_back(PosteriorWith(x, e, models_.size()));
+  return out;
 }
 
 Result<DecisionResult> ConceptLearner::Decide(const Eigen::VectorXd& x) const {
@@ -413,12 +436,13 @@ std::vector<ModelGain> ConceptLearner::Introspect() const {
       chol.push_back(llt.matrixL());
     }
     int correct = 0;
+    const Evaluators evaluators = EvaluatorsOf(models_);
     for (int s = 0; s < n; ++s) {
       const std::size_t k = rng.Categorical(w);
       Eigen::VectorXd z(dim_);
       for (int i = 0; i < dim_; ++i) z(i) = rng.Normal();
       const Eigen::VectorXd x = kde[k].mean + chol[k] * z;
-      if (PosteriorOf(x, models_).best == static_cast<int>(c)) ++correct;
+      if (PosteriorWith(x, evaluators, models_.size()).best == static_cast<int>(c)) ++correct;
     }
     out.push_back({static_cast<int>(c), 1.0 - static_cast<double>(correct) / n});
   }

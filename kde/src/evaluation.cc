@@ -290,8 +290,13 @@ Result<StreamResult> RunStream(const ConceptLearnerOptions& learner_options, con
       CURIO_RETURN_IF_ERROR(checkpoint->save(done, learner));
   }
   int correct = 0, correct_u = 0, unknown = 0;
-  for (int r : split.test) {
-    CURIO_ASSIGN_OR_RETURN(ConceptPosterior p, learner.Posterior(xs[static_cast<std::size_t>(r)]));
+  std::vector<Eigen::VectorXd> test_x;
+  test_x.reserve(split.test.size());
+  for (int r : split.test) test_x.push_back(xs[static_cast<std::size_t>(r)]);
+  CURIO_ASSIGN_OR_RETURN(const std::vector<ConceptPosterior> posts, learner.Posteriors(test_x));
+  for (std::size_t t = 0; t < split.test.size(); ++t) {
+    const int r = split.test[t];
+    const ConceptPosterior& p = posts[t];
     int arg = -1;
     double best = -1.0;
     for (std::size_t c = 0; c < p.probabilities.size(); ++c)

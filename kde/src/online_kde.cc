@@ -465,7 +465,12 @@ void OnlineKde::RefreshBandwidth() {
   }
   const Eigen::MatrixXd h_ref = SilvermanFactor(dim_, n_eff_) * ref;
   const double nr = options_.null_regularizer, rr = options_.ridge_regularizer;
-  bandwidth_ = h + nr * nr * (p0 * h_ref * p0) + rr * rr * h_ref;
+  // With fewer samples than dimensions (a singular sample covariance) the shared-kernel option
+  // uses the null-space kernel in every direction instead of a plug-in on the few seen ones, so
+  // that all such models have one kernel shape (the 1-sample case; docs/kde.md, few-shot dip).
+  const bool shared = options_.low_sample_shared_kernel && p0.trace() > 0.5;
+  bandwidth_ = shared ? Eigen::MatrixXd(nr * nr * h_ref + rr * rr * h_ref)
+                      : Eigen::MatrixXd(h + nr * nr * (p0 * h_ref * p0) + rr * rr * h_ref);
   // Low-sample prior: nu / (N + nu) of the reference covariance itself, in every direction. With
   // a handful of samples the plug-in sees only a few directions and their spread by chance; the
   // kernel then falls back to the spread of the whole concept set, and the term fades as N grows.
@@ -579,6 +584,7 @@ json::Json OptionsToJson(const OnlineKdeOptions& o) {
       {"singular_eigen_ratio", o.singular_eigen_ratio},
       {"low_sample_floor", o.low_sample_floor},
       {"low_sample_prior", o.low_sample_prior},
+      {"low_sample_shared_kernel", o.low_sample_shared_kernel},
       {"default_variance", o.default_variance}};
 }
 
@@ -638,6 +644,11 @@ Result<OnlineKdeOptions> OptionsFromJson(const json::Json& jo, const Location& o
   CURIO_ASSIGN_OR_RETURN(o.singular_eigen_ratio, json::GetNumber(jo, "singular_eigen_ratio", ow));
   CURIO_ASSIGN_OR_RETURN(o.default_variance, json::GetNumber(jo, "default_variance", ow));
   CURIO_ASSIGN_OR_RETURN(o.low_sample_floor, json::GetNumber(jo, "low_sample_floor", ow));
+  o.low_sample_shared_kernel = false;  // absent in files written before it was an option
+  if (jo.contains("low_sample_shared_kernel")) {
+    CURIO_ASSIGN_OR_RETURN(o.low_sample_shared_kernel,
+                           json::GetBool(jo, "low_sample_shared_kernel", ow));
+  }
   o.low_sample_prior = 0.0;  // absent in files written before it was an option
   if (jo.contains("low_sample_prior")) {
     CURIO_ASSIGN_OR_RETURN(o.low_sample_prior, json::GetNumber(jo, "low_sample_prior", ow));

@@ -75,18 +75,24 @@ TEST_F(KdeFitResume, KilledAndResumedFitsWriteTheUninterruptedModel) {
   ASSERT_EQ(Wait(Spawn(FitArgs(reference))), 0);
   ASSERT_FALSE(fs::exists(reference + ".checkpoint")) << "a finished fit leaves no checkpoint";
   int resumed = 0;
-  for (int delay_us : {0, 300, 1000, 3000, 8000}) {
+  // Kill `delay_us` after a new checkpoint appeared; `kills` runs are killed (the second one while
+  // resuming), the next resumes to the end. Each spawn of the binary costs ~0.3 s of CPU.
+  struct Moment {
+    int delay_us, kills;
+  };
+  for (const Moment m : {Moment{0, 2}, Moment{700, 1}, Moment{2500, 1}, Moment{7000, 1}}) {
+    const int delay_us = m.delay_us;
     const std::string model = Out("killed-" + std::to_string(delay_us) + ".model");
     const std::string checkpoint = model + ".checkpoint";
     fs::remove(model);
     fs::remove(checkpoint);
     bool done = false;
-    for (int attempt = 0; attempt < 4 && !done; ++attempt) {
+    for (int attempt = 0; attempt <= m.kills + 1 && !done; ++attempt) {
       std::vector<std::string> args = FitArgs(model);
       const bool resuming = fs::exists(checkpoint);
       if (resuming) args.push_back("--resume");
       const pid_t pid = Spawn(args);
-      if (attempt < 2) {
+      if (attempt < m.kills) {
         // Wait for a new checkpoint, then kill `delay_us` later.
         std::error_code ec;
         const auto since = fs::exists(checkpoint, ec) ? fs::last_write_time(checkpoint, ec)

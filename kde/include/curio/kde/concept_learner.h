@@ -7,6 +7,7 @@
 // uncertainty, information gain and George's decisions.
 #include <Eigen/Core>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,8 @@ class ConceptLearner {
   Status Correct(const Eigen::VectorXd& x, const std::string& wrong, const std::string& right);
 
   Result<ConceptPosterior> Posterior(const Eigen::VectorXd& x) const;
+  /// Posterior(x) for many points, preparing the value models once (same results).
+  Result<std::vector<ConceptPosterior>> Posteriors(std::span<const Eigen::VectorXd> xs) const;
   Result<DecisionResult> Decide(const Eigen::VectorXd& x) const;
   Result<ObservationGain> InformationGain(const Eigen::VectorXd& x) const;
   /// Gains of all value models, largest (weakest model) first.
@@ -138,6 +141,17 @@ class ConceptLearner {
   Eigen::MatrixXd ReferenceCovariance() const;
   void UpdateReference(const Eigen::VectorXd& x, double weight);
   NegativeModel NegativeFor(int value) const;
+  // The value KDEs (marginals on the selected features) and "unknown" prepared for evaluation.
+  struct Evaluators {
+    std::vector<int> values;  // indices of the non-empty values
+    std::vector<double> log_prior;
+    std::vector<MixtureEvaluator> kde;
+    MixtureEvaluator unknown;
+    double log_prior_unknown = 0.0, n_all = 0.0;
+  };
+  Evaluators EvaluatorsOf(const std::vector<OnlineKde>& models) const;
+  ConceptPosterior PosteriorWith(const Eigen::VectorXd& x, const Evaluators& e,
+                                 std::size_t num_values) const;
   ConceptPosterior PosteriorOf(const Eigen::VectorXd& x,
                                const std::vector<OnlineKde>& models) const;
   Gaussian UnknownModel() const;

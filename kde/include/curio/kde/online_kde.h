@@ -77,6 +77,9 @@ struct OnlineKdeOptions {
   // Low-sample prior nu: H += nu / (N_eff + nu) * C_ref (the reference covariance itself, all
   // directions). >= 0; 0 = off. The concept learner uses 1 (docs/kde.md, few-shot curve).
   double low_sample_prior = 0.0;
+  // While the sample covariance is singular (fewer samples than dimensions), use the null-space
+  // kernel null_regularizer^2 H_ref in all directions, not the plug-in on the seen ones.
+  bool low_sample_shared_kernel = false;
   Status Validate() const;
   friend bool operator==(const OnlineKdeOptions&, const OnlineKdeOptions&) = default;
 };
