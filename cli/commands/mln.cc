@@ -2,6 +2,7 @@
 // `curio mln infer|map|learn`: Alchemy-like front end of curio::mln (docs/mln.md §CLI).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -9,6 +10,7 @@
 #include "curio/core/file.h"
 #include "curio/core/log.h"
 #include "curio/core/text.h"
+#include "curio/core/version.h"
 #include "curio/mln/engine.h"
 #include "curio/mln/learning.h"
 
@@ -28,6 +30,9 @@ struct MlnArgs {
   GroundingOptions grounding;
   LearningOptions learning;
   std::string output;
+  int checkpoint_every = 25;  // learn: L-BFGS iterations or sampling rounds between checkpoints
+  bool resume = false;
+  bool overwrite = false;
 };
 
 struct Loaded {
@@ -195,12 +200,119 @@ Status RunInfer(Context& ctx, MlnArgs& a, bool map) {
   return Emit(ctx, a.results, out.str());
 }
 
+constexpr const char* kLearnCheckpointSchema = "curio.mln-learn-checkpoint";
+
+/// What decides the learned weights: the inputs' content, the options and the build (compared on
+/// --resume, so a checkpoint is never continued under other conditions).
+Result<json::OrderedJson> LearnIdentity(const MlnArgs& a, std::uint64_t seed) {
+  json::OrderedJson j;
+  j["model"] = a.model;
+  CURIO_ASSIGN_OR_RETURN(j["model_hash"], HashFile(a.model));
+  json::OrderedJson dbs = json::OrderedJson::array();
+  for (std::string_view e : text::Split(a.evidence, ',')) {
+    e = text::Trim(e);
+    if (e.empty()) continue;
+    CURIO_ASSIGN_OR_RETURN(std::string h, HashFile(std::string(e)));
+    dbs.push_back({{"path", std::string(e)}, {"hash", h}});
+  }
+  j["train"] = std::move(dbs);
+  j["query"] = a.query;
+  j["method"] = a.learning.method == LearningMethod::kPseudoLikelihood ? "pll" : "discriminative";
+  j["prior_stddev"] = a.learning.prior_stddev;
+  j["max_iterations"] = a.learning.max_iterations;
+  j["samples"] = a.learning.inference.samples;
+  j["exact_max_atoms"] = a.learning.inference.exact_max_atoms;
+  j["rounds"] = a.learning.max_outer_iterations;
+  j["checkpoint_every"] = a.checkpoint_every;
+  j["max_ground_clauses"] = a.grounding.max_ground_clauses;
+  j["max_ground_atoms"] = a.grounding.max_ground_atoms;
+  j["seed"] = std::to_string(seed);
+  j["build"] = fmt::format("{} {} {}", Version(), GitHash(), BuildType());
+  return j;
+}
+
+Result<LearningState> ReadLearnCheckpoint(const std::string& path, const json::OrderedJson& identity) {
+  CURIO_ASSIGN_OR_RETURN(json::Json j, json::ReadFile(path));
+  Location where;
+  where.file = path;
+  CURIO_ASSIGN_OR_RETURN(std::string schema, json::GetString(j, "schema", where));
+  if (schema != kLearnCheckpointSchema)
+    return InvalidData(fmt::format("schema \"{}\" is not {}", schema, kLearnCheckpointSchema), where);
+  CURIO_ASSIGN_OR_RETURN(const json::Json* id, json::Member(j, "identity", where));
+  if (json::Json::parse(identity.dump()) != *id)
+    return FailedPrecondition(fmt::format(
+        "{}: the interrupted run had other inputs, options or build ({}); resume with the same ones "
+        "or start again with --overwrite", path, id->dump()));
+  CURIO_ASSIGN_OR_RETURN(const json::Json* state, json::Member(j, "state", where));
+  where.field = "state";
+  return LearningStateFromJson(*state, where);
+}
+
+/// -o FILE: the checkpoint is FILE.checkpoint.json. Refuses to start over an interrupted run
+/// without --resume or --overwrite, and removes temporaries of atomic writes cut short by a kill.
+Result<std::optional<LearningState>> PrepareLearnCheckpoint(const MlnArgs& a, const std::string& checkpoint,
+                                                            const json::OrderedJson& identity) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool has_checkpoint = fs::exists(checkpoint, ec);
+  if (a.resume && !has_checkpoint) {
+    if (fs::exists(a.output, ec))
+      return FailedPrecondition(fmt::format("{}: the learning run has completed; nothing to resume", a.output));
+    return NotFound(fmt::format("{}: no checkpoint to resume from", checkpoint));
+  }
+  if (!a.resume && !a.overwrite && has_checkpoint)
+    return FailedPrecondition(fmt::format(
+        "{}: holds an interrupted learning run; use --resume to continue it or --overwrite to start again",
+        checkpoint));
+  const fs::path dir = fs::path(a.output).parent_path().empty() ? fs::path(".") : fs::path(a.output).parent_path();
+  const std::string out_name = fs::path(a.output).filename().string() + ".tmp.";
+  const std::string ckpt_name = fs::path(checkpoint).filename().string() + ".tmp.";
+  if (fs::is_directory(dir, ec))
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind(out_name, 0) == 0 || f.rfind(ckpt_name, 0) == 0) fs::remove(e.path(), ec);
+    }
+  if (!a.resume) {
+    fs::remove(checkpoint, ec);
+    return std::optional<LearningState>();
+  }
+  CURIO_ASSIGN_OR_RETURN(LearningState s, ReadLearnCheckpoint(checkpoint, identity));
+  return std::optional<LearningState>(std::move(s));
+}
+
 Status RunLearn(Context& ctx, MlnArgs& a) {
+  if (a.checkpoint_every < 0)
+    return InvalidArgument(fmt::format("--checkpoint-every = {}; must be >= 0", a.checkpoint_every));
+  if (a.resume && a.overwrite) return InvalidArgument("--resume and --overwrite exclude each other");
+  if (a.resume && (a.output.empty() || a.checkpoint_every == 0))
+    return InvalidArgument("--resume needs -o and checkpoints (--checkpoint-every > 0)");
   CURIO_ASSIGN_OR_RETURN(Loaded l, Load(ctx, a, a.learning.method == LearningMethod::kDiscriminative));
   if (a.evidence.empty()) return InvalidArgument("-t/-e training database is required");
   a.learning.inference.seed = ctx.seed();
   std::vector<int> query;
   for (const QueryPattern& q : l.patterns) query.push_back(q.predicate);
+  const std::string checkpoint = a.output + ".checkpoint.json";
+  const bool checkpoints = !a.output.empty() && a.checkpoint_every > 0;
+  if (checkpoints) {
+    CURIO_ASSIGN_OR_RETURN(json::OrderedJson identity, LearnIdentity(a, ctx.seed()));
+    CURIO_ASSIGN_OR_RETURN(a.learning.resume, PrepareLearnCheckpoint(a, checkpoint, identity));
+    if (a.learning.resume)
+      log::Info("mln", "resuming from {} after {} steps ({} L-BFGS iterations)", checkpoint,
+                a.learning.resume->steps, a.learning.resume->lbfgs_steps);
+    a.learning.checkpoint_every = a.checkpoint_every;
+    a.learning.on_checkpoint = [&ctx, checkpoint, identity](const LearningState& s) -> Status {
+      json::OrderedJson c;
+      c["schema"] = kLearnCheckpointSchema;
+      c["schema_version"] = 1;
+      c["identity"] = identity;
+      c["state"] = LearningStateToJson(s);
+      CURIO_RETURN_IF_ERROR(json::WriteAtomically(checkpoint, c));
+      if (ctx.interrupted())
+        return Cancelled(fmt::format("interrupted after {} steps; checkpoint {} written, continue with --resume",
+                                     s.steps, checkpoint));
+      return Status::Ok();
+    };
+  }
   CURIO_ASSIGN_OR_RETURN(LearningResult r, LearnWeights(l.mln, l.db, query, a.learning));
   auto& j = ctx.results()["learning"];
   j["method"] = a.learning.method == LearningMethod::kPseudoLikelihood ? "pll" : "discriminative";
@@ -219,7 +331,12 @@ Status RunLearn(Context& ctx, MlnArgs& a) {
     ctx.out() << text;
     return Status::Ok();
   }
-  return WriteFileAtomically(a.output, text);
+  CURIO_RETURN_IF_ERROR(WriteFileAtomically(a.output, text));
+  // Only once the result is on disk: a kill before this leaves a checkpoint to resume from.
+  std::error_code ec;
+  if (checkpoints) std::filesystem::remove(checkpoint, ec);
+  if (ec) return IoError(fmt::format("{}: cannot remove: {}", checkpoint, ec.message()));
+  return Status::Ok();
 }
 
 }  // namespace
@@ -251,6 +368,11 @@ void Register_mln(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(l, "--samples", learn->learning.inference.samples, "MC-SAT samples per round (discriminative, large components)", "samples");
   registry.Bind(l, "--exact-max-atoms", learn->learning.inference.exact_max_atoms, "largest component whose expected counts are exact (discriminative)", "exact_max_atoms");
   registry.Bind(l, "--rounds", learn->learning.max_outer_iterations, "most sampling rounds (discriminative, large components)", "max_outer_iterations");
+  registry.Bind(l, "--checkpoint-every", learn->checkpoint_every,
+                "with -o: L-BFGS iterations (PLL, exact) or sampling rounds between checkpoints in OUTPUT.checkpoint.json (0: none)",
+                "checkpoint_every");
+  registry.BindFlag(l, "--resume", learn->resume, "continue an interrupted run from OUTPUT.checkpoint.json", "resume");
+  registry.BindFlag(l, "--overwrite", learn->overwrite, "start again over an interrupted run's checkpoint", "overwrite");
 }
 
 }  // namespace curio::cli

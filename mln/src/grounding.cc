@@ -203,8 +203,10 @@ class Grounder {
     auto it = m.find(k);
     if (it != m.end()) return it->second;
     if (net_.atom_predicate.size() >= opt_.max_ground_atoms)
-      return ResourceExhausted(fmt::format("grounding exceeds GroundingOptions::max_ground_atoms = {}",
-                                           opt_.max_ground_atoms));
+      return ResourceExhausted(fmt::format("grounding would exceed {} atoms (GroundingOptions::"
+                                           "max_ground_atoms, --max-ground-atoms) at predicate '{}'",
+                                           opt_.max_ground_atoms, mln_.predicates()[static_cast<std::size_t>(p)].name),
+                               mln_.predicates()[static_cast<std::size_t>(p)].where);
     const int id = net_.num_atoms();
     m.emplace(k, id);
     net_.atom_predicate.push_back(p);
@@ -291,6 +293,21 @@ class Grounder {
   }
 
   Status AddQueryAtoms() {
+    // Every ground atom of a query predicate is created: count them first, so that a huge domain
+    // fails here rather than after max_ground_atoms atoms' worth of memory.
+    double query_atoms = 0.0;
+    for (std::size_t p = 0; p < mln_.predicates().size(); ++p) {
+      if (!query_[p]) continue;
+      const PredicateInfo& pi = mln_.predicates()[p];
+      double n = 1.0;
+      for (int t : pi.arg_types) n *= static_cast<double>(mln_.types()[static_cast<std::size_t>(t)].constants.size());
+      query_atoms += n;
+      if (query_atoms > static_cast<double>(opt_.max_ground_atoms))
+        return ResourceExhausted(fmt::format("grounding would exceed {} atoms (GroundingOptions::max_ground_atoms, "
+                                             "--max-ground-atoms): query predicate '{}' alone has {:.4g} ground atoms",
+                                             opt_.max_ground_atoms, pi.name, n),
+                                 pi.where);
+    }
     for (std::size_t p = 0; p < mln_.predicates().size(); ++p) {
       if (!query_[p]) continue;
       CURIO_RETURN_IF_ERROR(ForEachTuple(static_cast<int>(p), -1, [&](std::vector<int>& args) -> Status {
@@ -752,9 +769,9 @@ class Grounder {
     auto [it, inserted] = clause_index_.emplace(lits, net_.num_clauses());
     if (inserted) {
       if (static_cast<std::size_t>(net_.num_clauses()) >= opt_.max_ground_clauses)
-        return ResourceExhausted(fmt::format("grounding exceeds GroundingOptions::max_ground_clauses"
-                                             " = {} (at formula {})", opt_.max_ground_clauses,
-                                             f.where.ToString()));
+        return ResourceExhausted(fmt::format("grounding would exceed {} clauses (GroundingOptions::"
+                                             "max_ground_clauses, --max-ground-clauses) at formula '{}'",
+                                             opt_.max_ground_clauses, f.text), f.where);
       net_.lits.insert(net_.lits.end(), lits.begin(), lits.end());
       net_.clause_start.push_back(static_cast<int>(net_.lits.size()));
       net_.weight.push_back(0.0);

@@ -17,7 +17,9 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <fmt/format.h>
 #include <limits>
 #include <memory>
@@ -38,8 +40,101 @@ Status LearningOptions::Validate() const {
     return InvalidArgument(fmt::format("LearningOptions::max_outer_iterations = {}; must be >= 1", max_outer_iterations));
   if (!(outer_tolerance > 0.0))
     return InvalidArgument(fmt::format("LearningOptions::outer_tolerance = {}; must be > 0", outer_tolerance));
+  if (checkpoint_every < 0)
+    return InvalidArgument(fmt::format("LearningOptions::checkpoint_every = {}; must be >= 0", checkpoint_every));
   CURIO_RETURN_IF_ERROR(inference.Validate());
   return grounding.Validate();
+}
+
+namespace {
+
+std::string HexDouble(double v) { return fmt::format("{:a}", v); }
+
+Result<double> ParseHexDouble(const std::string& text, const Location& at) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+    return InvalidData(fmt::format("\"{}\" is not a finite hexadecimal float", text), at);
+  return v;
+}
+
+Result<double> ReadHexDouble(const json::Json& j, std::string_view key, const Location& where) {
+  CURIO_ASSIGN_OR_RETURN(std::string text, json::GetString(j, key, where));
+  Location at = where;
+  at.field = json::Field(where.field, key);
+  return ParseHexDouble(text, at);
+}
+
+Result<int> ReadCount(const json::Json& j, std::string_view key, const Location& where) {
+  CURIO_ASSIGN_OR_RETURN(std::int64_t v, json::GetInteger(j, key, where));
+  if (v < 0 || v > std::numeric_limits<int>::max()) {
+    Location at = where;
+    at.field = json::Field(where.field, key);
+    return InvalidData(fmt::format("{} is out of range", v), at);
+  }
+  return static_cast<int>(v);
+}
+
+// The seed of sampling round `round`'s chains.
+std::uint64_t RoundSeed(std::uint64_t seed, int round) {
+  return seed * 1000003ULL + static_cast<std::uint64_t>(round);
+}
+
+}  // namespace
+
+json::OrderedJson LearningStateToJson(const LearningState& state) {
+  json::OrderedJson j;
+  j["steps"] = state.steps;
+  j["lbfgs_steps"] = state.lbfgs_steps;
+  j["next_seed"] = std::to_string(state.next_seed);
+  const LearningResult& r = state.result;
+  json::OrderedJson w = json::OrderedJson::array();
+  for (double v : r.weights) w.push_back(HexDouble(v));
+  j["weights"] = std::move(w);
+  j["initial_objective"] = HexDouble(r.initial_objective);
+  j["objective"] = HexDouble(r.objective);
+  j["iterations"] = r.iterations;
+  j["rounds"] = r.rounds;
+  j["converged"] = r.converged;
+  j["message"] = r.message;
+  return j;
+}
+
+Result<LearningState> LearningStateFromJson(const json::Json& j, const Location& where) {
+  if (!j.is_object()) return InvalidData(fmt::format("expected an object, got {}", json::TypeName(j)), where);
+  LearningState s;
+  CURIO_ASSIGN_OR_RETURN(s.steps, ReadCount(j, "steps", where));
+  CURIO_ASSIGN_OR_RETURN(s.lbfgs_steps, ReadCount(j, "lbfgs_steps", where));
+  CURIO_ASSIGN_OR_RETURN(std::string seed, json::GetString(j, "next_seed", where));
+  {
+    Location at = where;
+    at.field = json::Field(where.field, "next_seed");
+    errno = 0;
+    char* end = nullptr;
+    s.next_seed = std::strtoull(seed.c_str(), &end, 10);
+    if (seed.empty() || seed[0] == '-' || end != seed.c_str() + seed.size() || errno == ERANGE)
+      return InvalidData(fmt::format("\"{}\" is not an unsigned 64-bit integer", seed), at);
+  }
+  LearningResult& r = s.result;
+  CURIO_ASSIGN_OR_RETURN(const json::Json* w, json::Member(j, "weights", where));
+  Location wat = where;
+  wat.field = json::Field(where.field, "weights");
+  if (!w->is_array()) return InvalidData(fmt::format("expected an array, got {}", json::TypeName(*w)), wat);
+  for (std::size_t i = 0; i < w->size(); ++i) {
+    Location at = wat;
+    at.field += fmt::format("[{}]", i);
+    if (!(*w)[i].is_string()) return InvalidData(fmt::format("expected a string, got {}", json::TypeName((*w)[i])), at);
+    CURIO_ASSIGN_OR_RETURN(double v, ParseHexDouble((*w)[i].get<std::string>(), at));
+    r.weights.push_back(v);
+  }
+  CURIO_ASSIGN_OR_RETURN(r.initial_objective, ReadHexDouble(j, "initial_objective", where));
+  CURIO_ASSIGN_OR_RETURN(r.objective, ReadHexDouble(j, "objective", where));
+  CURIO_ASSIGN_OR_RETURN(r.iterations, ReadCount(j, "iterations", where));
+  CURIO_ASSIGN_OR_RETURN(r.rounds, ReadCount(j, "rounds", where));
+  CURIO_ASSIGN_OR_RETURN(r.converged, json::GetBool(j, "converged", where));
+  CURIO_ASSIGN_OR_RETURN(r.message, json::GetString(j, "message", where));
+  return s;
 }
 
 namespace {
@@ -333,10 +428,36 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
   }
   const int n = static_cast<int>(net.parameters.size());
   LearningResult r;
-  r.parameter_name = net.parameter_name;
-  r.parameter_formula = net.parameter_formula;
   r.weights = net.parameters;
   if (!options.start_from_file) std::fill(r.weights.begin(), r.weights.end(), 0.0);
+  LearningState state;
+  state.next_seed = RoundSeed(options.inference.seed, 0);
+  if (options.resume) {
+    state = *options.resume;
+    if (options.checkpoint_every <= 0)
+      return InvalidArgument("LearningOptions::resume needs checkpoint_every > 0 (the run that wrote it had checkpoints)");
+    if (state.result.weights.size() != static_cast<std::size_t>(n))
+      return FailedPrecondition(fmt::format("the checkpoint holds {} weights but the model has {} parameters",
+                                            state.result.weights.size(), n));
+    if (state.next_seed != RoundSeed(options.inference.seed, state.steps))
+      return FailedPrecondition(fmt::format(
+          "the checkpoint's sampler seed {} is not that of round {} with seed {}: another --seed?",
+          state.next_seed, state.steps, options.inference.seed));
+    if (state.lbfgs_steps > options.max_iterations)
+      return FailedPrecondition(fmt::format("the checkpoint is past the end of this run ({} of {} L-BFGS iterations)",
+                                            state.lbfgs_steps, options.max_iterations));
+    r = state.result;
+  }
+  r.parameter_name = net.parameter_name;
+  r.parameter_formula = net.parameter_formula;
+  r.seconds = 0.0;
+  auto save = [&]() -> Status {
+    if (!options.on_checkpoint) return Status::Ok();
+    state.result = r;
+    state.result.parameter_name.clear();
+    state.result.parameter_formula.clear();
+    return options.on_checkpoint(state);
+  };
   if (n == 0) {
     r.converged = true;
     r.seconds = timer.ElapsedSeconds();
@@ -357,11 +478,29 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
     return Status::Ok();
   };
   ceres::GradientProblemSolver::Summary summary;
-  if (!any_sampled) {
+  if (!any_sampled && options.checkpoint_every <= 0) {
     CURIO_RETURN_IF_ERROR(solve(r.weights, summary));
     r.initial_objective = summary.initial_cost;
     r.objective = summary.final_cost;
     r.converged = summary.termination_type == ceres::CONVERGENCE;
+    r.seconds = timer.ElapsedSeconds();
+    return r;
+  }
+  if (!any_sampled) {
+    // Restarted L-BFGS: segments of checkpoint_every iterations, a checkpoint between segments.
+    for (;;) {
+      so.max_num_iterations = std::min(options.checkpoint_every, options.max_iterations - state.lbfgs_steps);
+      CURIO_RETURN_IF_ERROR(solve(r.weights, summary));
+      if (state.steps == 0) r.initial_objective = summary.initial_cost;
+      r.objective = summary.final_cost;
+      const int used = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+      state.lbfgs_steps += used;
+      ++state.steps;
+      state.next_seed = RoundSeed(options.inference.seed, state.steps);  // unused: no sampling
+      r.converged = summary.termination_type == ceres::CONVERGENCE;
+      if (r.converged || used == 0 || state.lbfgs_steps >= options.max_iterations) break;
+      CURIO_RETURN_IF_ERROR(save());
+    }
     r.seconds = timer.ElapsedSeconds();
     return r;
   }
@@ -381,10 +520,10 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
   features(obj.world, obj.observed_features);
   InferenceOptions io = options.inference;
   std::vector<double> f;
-  for (int round = 0; round < options.max_outer_iterations; ++round) {
+  for (int round = state.steps; round < options.max_outer_iterations; ++round) {
     sampled.parameters = r.weights;
     sampled.ApplyParameters();
-    io.seed = options.inference.seed * 1000003ULL + static_cast<std::uint64_t>(round);
+    io.seed = RoundSeed(options.inference.seed, round);
     obj.sample_features.clear();
     CURIO_RETURN_IF_ERROR(SampleWorlds(sampled, io, [&](const std::vector<std::int8_t>& y) {
       features(y, f);
@@ -407,6 +546,11 @@ Result<LearningResult> LearnWeights(const Mln& mln, const Database& db,
       r.converged = true;
       break;
     }
+    state.steps = round + 1;
+    state.next_seed = RoundSeed(options.inference.seed, round + 1);
+    if (options.checkpoint_every > 0 && state.steps % options.checkpoint_every == 0 &&
+        state.steps < options.max_outer_iterations)
+      CURIO_RETURN_IF_ERROR(save());
   }
   r.seconds = timer.ElapsedSeconds();
   return r;

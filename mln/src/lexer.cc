@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "lexer.h"
 
+#include <fmt/format.h>
+
 #include <cctype>
 
 #include "curio/core/text.h"
@@ -64,6 +66,9 @@ Status StripComments(std::string& text, const std::string& file) {
 Status Tokenize(std::string_view line, const std::string& file, int line_no,
                 std::vector<Token>& out) {
   out.clear();
+  if (line.size() > kMaxLineBytes)
+    return ResourceExhausted(fmt::format("line is {} bytes, longer than the limit of {}", line.size(), kMaxLineBytes),
+                             {file, line_no, 1, ""});
   std::size_t i = 0;
   auto push = [&](Token::Kind kind, std::size_t start, std::size_t end) {
     out.push_back({kind, std::string(line.substr(start, end - start)), static_cast<int>(start) + 1});

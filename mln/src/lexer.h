@@ -2,6 +2,7 @@
 // Tokeniser shared by the .mln, .db and query readers (internal).
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,10 @@ struct Token {
 /// Replaces `//` and `/* */` comments by spaces (keeping newlines, so positions stay valid).
 /// Fails on an unterminated block comment (location of its start).
 Status StripComments(std::string& text, const std::string& file);
+
+/// Longest line Tokenize accepts (a token costs about 40 bytes: a longer line is refused with a
+/// located ResourceExhausted rather than tokenised into hundreds of megabytes).
+inline constexpr std::size_t kMaxLineBytes = std::size_t{8} << 20;
 
 /// Tokenises one line. Identifiers: [A-Za-z_?][A-Za-z0-9_'?-]*, numbers start with a digit,
 /// strings are "..."; punctuation: <=> => =/= != := :- ... and single characters.

@@ -137,10 +137,11 @@ class MlnParser {
  public:
   MlnParser(Mln& mln, const ParseOptions& options) : mln_(mln), options_(options) {}
 
-  Status ParseText(std::string_view text_in, const std::string& file, int depth) {
+  /// `first_line`: the line number of text's first line in `file`.
+  Status ParseText(std::string_view text_in, const std::string& file, int depth, int first_line = 1) {
     std::string text(text_in);
     CURIO_RETURN_IF_ERROR(internal::StripComments(text, file));
-    int line_no = 0;
+    int line_no = first_line - 1;
     std::size_t pos = 0;
     while (pos <= text.size()) {
       std::size_t nl = text.find('\n', pos);
@@ -859,10 +860,8 @@ Status Database::Parse(Mln& mln, std::string_view text_in, const std::string& fi
     if (toks.size() >= 3 && toks[0].kind == Token::Kind::kIdent && toks[1].text == "=" &&
         toks[2].text == "{") {
       // pracmln databases may declare domains: read them as a type declaration.
-      Mln scratch_guard;
-      (void)scratch_guard;
       MlnParser parser(mln, ParseOptions{});
-      CURIO_RETURN_IF_ERROR(parser.ParseText(std::string(line_no - 1, '\n') + std::string(line), file, 0));
+      CURIO_RETURN_IF_ERROR(parser.ParseText(line, file, 0, line_no));
       continue;
     }
     if (toks[0].kind == Token::Kind::kPunct && toks[0].text == "-" && toks.size() >= 3 &&

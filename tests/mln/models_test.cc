@@ -285,5 +285,82 @@ TEST(MlnLearning, DiscriminativeRecoversWeightsOfALargeComponent) {
   EXPECT_NEAR(r->weights[1], wf, 0.4) << r->weights[0];
 }
 
+// ---- checkpoints -------------------------------------------------------------------------------
+// A run resumed from any of its checkpoints (through their JSON form) ends with the uninterrupted
+// run's weights, bit for bit: restarted-L-BFGS segments (PLL) and sampling rounds (discriminative).
+void ExpectResumesAreIdentical(const Mln& m, const Database& d, const std::vector<int>& query, LearningOptions lo) {
+  std::vector<LearningState> states;
+  lo.on_checkpoint = [&](const LearningState& s) {
+    auto back = LearningStateFromJson(json::Json::parse(LearningStateToJson(s).dump()), Location{"ckpt.json", 0, 0, ""});
+    if (!back.ok()) return back.status();
+    states.push_back(*back);
+    return Status::Ok();
+  };
+  auto whole = LearnWeights(m, d, query, lo);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  ASSERT_GE(states.size(), 2u);
+  lo.on_checkpoint = nullptr;
+  for (std::size_t k = 0; k < states.size(); ++k) {
+    lo.resume = states[k];
+    auto resumed = LearnWeights(m, d, query, lo);
+    ASSERT_TRUE(resumed.ok()) << resumed.status();
+    EXPECT_EQ(resumed->weights, whole->weights) << "from checkpoint " << k;
+    EXPECT_EQ(resumed->iterations, whole->iterations) << k;
+    EXPECT_EQ(resumed->rounds, whole->rounds) << k;
+    EXPECT_EQ(resumed->objective, whole->objective) << k;
+    EXPECT_EQ(WriteLearnedMln(m, *resumed), WriteLearnedMln(m, *whole)) << k;
+  }
+  // A checkpoint of another model or seed is refused, not continued.
+  LearningState bad = states[0];
+  bad.result.weights.push_back(0.0);
+  lo.resume = bad;
+  EXPECT_EQ(LearnWeights(m, d, query, lo).status().code(), StatusCode::kFailedPrecondition);
+  lo.resume = states[0];
+  lo.inference.seed += 1;
+  if (lo.method == LearningMethod::kDiscriminative) {
+    EXPECT_EQ(LearnWeights(m, d, query, lo).status().code(), StatusCode::kFailedPrecondition);
+  }
+}
+
+TEST(MlnLearning, ResumedFromAnyCheckpointEndsWithIdenticalWeights) {
+  Rng rng(21);
+  std::string db;
+  for (int i = 0; i < 60; ++i) {
+    const bool smokes = rng.Bernoulli(0.4);
+    if (smokes) db += "Smokes(P" + std::to_string(i) + ")\n";
+    if (rng.Bernoulli(smokes ? 0.7 : 0.2)) db += "Cancer(P" + std::to_string(i) + ")\n";
+    db += "Friends(P" + std::to_string(i) + ",P" + std::to_string(rng.UniformInt(std::uint64_t{60})) + ")\n";
+  }
+  Mln m;
+  ASSERT_TRUE(m.Parse("Friends(person, person)\nSmokes(person)\nCancer(person)\n0 Smokes(x) => Cancer(x)\n"
+                      "0 Friends(x, y) ^ Smokes(x) => Smokes(y)\n0 Smokes(x)\n", "smokers.mln").ok());
+  Database d;
+  ASSERT_TRUE(d.Parse(m, db, "train.db").ok());
+  LearningOptions pll;
+  pll.checkpoint_every = 2;
+  ExpectResumesAreIdentical(m, d, {}, pll);
+  LearningOptions disc;
+  disc.method = LearningMethod::kDiscriminative;
+  disc.inference.exact_max_atoms = 0;
+  disc.inference.samples = 100;
+  disc.inference.seed = 4;
+  disc.max_outer_iterations = 6;
+  disc.outer_tolerance = 1e-6;
+  disc.checkpoint_every = 1;
+  ExpectResumesAreIdentical(m, d, {m.FindPredicate("Smokes"), m.FindPredicate("Cancer")}, disc);
+}
+
+TEST(MlnLearning, CheckpointStateRejectsBadJson) {
+  const Location at{"ckpt.json", 0, 0, "state"};
+  auto r = LearningStateFromJson(json::Json::parse(R"({"steps": 1, "lbfgs_steps": 0, "next_seed": "7",
+      "weights": ["0x1p+0", "one"], "initial_objective": "0x0p+0", "objective": "0x0p+0",
+      "iterations": 1, "rounds": 0, "converged": false, "message": ""})"), at);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().ToString(), "ckpt.json: field \"state.weights[1]\": \"one\" is not a finite hexadecimal float");
+  r = LearningStateFromJson(json::Json::parse(R"({"steps": -1})"), at);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().ToString(), "ckpt.json: field \"state.steps\": -1 is out of range");
+}
+
 }  // namespace
 }  // namespace curio::mln

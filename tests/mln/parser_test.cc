@@ -125,7 +125,8 @@ TEST(MlnGrounding, EvidenceErrorsAndLimits) {
   r = Ground(m, Database{}, o);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), StatusCode::kResourceExhausted);
-  EXPECT_EQ(r.status().ToString(), "grounding exceeds GroundingOptions::max_ground_clauses = 2 (at formula g.mln:4:1)");
+  EXPECT_EQ(r.status().ToString(), "g.mln:4:1: grounding would exceed 2 clauses (GroundingOptions::max_ground_clauses, "
+            "--max-ground-clauses) at formula 'P(x) => Q(x)'");
 }
 
 TEST(MlnGrounding, PrunesMergesAndJoins) {
