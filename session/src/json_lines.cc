@@ -3,6 +3,9 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
+#include <cstring>
+
 namespace curio::session::internal {
 namespace {
 
@@ -72,6 +75,36 @@ JsonLineIndex::JsonLineIndex(std::string_view text) {
         ++i;
     }
   }
+}
+
+Status CheckJsonNesting(std::string_view text, const std::string& file, int max_depth) {
+  int depth = 0, line = 1, column = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    ++column;
+    if (c == '\n') {
+      ++line;
+      column = 0;
+    }
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (!std::isalnum(static_cast<unsigned char>(c)) && std::strchr("[]{}:,.+- \t\r\n", c) == nullptr) {
+      return Status::Ok();  // not JSON from here on: json::Parse reports this byte
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth)
+        return ResourceExhausted(fmt::format("JSON nested deeper than {} levels", max_depth),
+                                 Location{file, line, column, {}});
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return Status::Ok();
 }
 
 int JsonLineIndex::LineOf(std::string_view field) const {

@@ -26,6 +26,12 @@ class JsonLineIndex {
   std::unordered_map<std::string, int> lines_;
 };
 
+/// ResourceExhausted at file:line:column of the first bracket nested deeper than `max_depth` in
+/// `text` (outside strings), else ok; the scan stops at the first byte that cannot be JSON
+/// (json::Parse then reports it). Run before json::Parse: nlohmann builds every level of
+/// "[[[[..." before it finds the error, about 70 bytes per level (7 GB for a 100 MB file).
+Status CheckJsonNesting(std::string_view text, const std::string& file, int max_depth);
+
 /// A collector for every problem of a check, in order.
 using Problems = std::vector<Status>;
 

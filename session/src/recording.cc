@@ -75,9 +75,13 @@ namespace internal {
 
 json::Json ReadJsonInto(const std::string& path, const std::string& name, Problems* problems,
                         std::string* text) {
-  auto content = curio::ReadFile(path);
+  auto content = curio::ReadFile(path, ReadFileOptions{kMaxJsonFileBytes});
   if (!content) {
     problems->push_back(Status(content.error().code(), content.error().message(), internal::Loc(name)));
+    return json::Json();
+  }
+  if (Status deep = CheckJsonNesting(*content, name, kMaxJsonDepth); !deep.ok()) {
+    problems->push_back(std::move(deep));
     return json::Json();
   }
   auto doc = json::Parse(*content, name);
@@ -170,6 +174,12 @@ std::vector<Utterance> ParseTranscriptInto(std::string_view text, const std::str
     std::string_view raw = text.substr(pos, end - pos);
     pos = end + 1;
     ++line;
+    if (raw.size() > kMaxTranscriptLineBytes) {
+      problems->push_back(ResourceExhausted(
+          fmt::format("line is {} bytes, longer than the limit of {}", raw.size(), kMaxTranscriptLineBytes),
+          Loc(file, line)));
+      continue;
+    }
     if (raw.find_first_not_of(" \t\r") == std::string_view::npos) continue;
     auto doc = json::Parse(raw, file, line);
     if (!doc) {
@@ -365,7 +375,7 @@ Result<Manifest> ReadManifest(const std::string& dir) {
 }
 
 Result<std::vector<Utterance>> ReadTranscript(const std::string& path) {
-  CURIO_ASSIGN_OR_RETURN(std::string text, curio::ReadFile(path));
+  CURIO_ASSIGN_OR_RETURN(std::string text, curio::ReadFile(path, ReadFileOptions{internal::kMaxTranscriptBytes}));
   Problems p;
   auto out = internal::ParseTranscriptInto(text, std::filesystem::path(path).filename().string(), &p);
   if (!p.empty()) return p.front();
@@ -390,7 +400,7 @@ Result<Truth> ReadTruth(const std::string& path) {
 
 Result<std::vector<Utterance>> ReadTranscriptSkipping(const std::string& path,
                                                       std::vector<Status>* skipped) {
-  CURIO_ASSIGN_OR_RETURN(std::string text, curio::ReadFile(path));
+  CURIO_ASSIGN_OR_RETURN(std::string text, curio::ReadFile(path, ReadFileOptions{internal::kMaxTranscriptBytes}));
   Problems p;
   std::vector<int> lines;
   std::vector<Utterance> all = internal::ParseTranscriptInto(
