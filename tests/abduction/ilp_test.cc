@@ -23,12 +23,19 @@ constexpr const char* kNoGlpk =
     "curio was built without GLPK (libglpk-dev not found at configure time): the ILP back-end "
     "is not available, nothing to cross-check";
 
-TEST(abduction_Ilp, WithoutGlpkSolveIlpSaysSo) {
-  if (IlpAvailable()) GTEST_SKIP() << "GLPK is available";
+// IlpAvailable() tells the truth either way: with GLPK a lone observation costs its assumption
+// cost; without it SolveIlp says the back-end is not built.
+TEST(abduction_Ilp, AvailabilityMatchesWhatSolveIlpDoes) {
   Document d = Parse("obs p(a) : 10.\n");
   Result<IlpResult> r = SolveIlp({}, d.kb, d.problems[0]);
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code(), StatusCode::kUnsupported);
+  if (IlpAvailable()) {
+    ASSERT_TRUE(r.ok()) << r.error().ToString();
+    EXPECT_TRUE(r->optimal);
+    EXPECT_NEAR(r->cost, 10.0, 1e-9);
+  } else {
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code(), StatusCode::kUnsupported);
+  }
 }
 
 TEST(abduction_Ilp, FactoringXorAndInequalities) {
