@@ -29,7 +29,7 @@ foreach(lib IN LISTS CURIO_LIBRARIES)
 endforeach()
 # Command files that need several libraries (cli/commands/<name>.cc with Register_<name>),
 # compiled in when all listed library targets exist.
-set(CURIO_CLI_MULTI_COMMANDS "run:agent,session,belief" "eval:agent,session" "types:perception3d")
+set(CURIO_CLI_MULTI_COMMANDS "run:agent,session,belief" "eval:agent,session" "types:perception3d,session")
 foreach(entry IN LISTS CURIO_CLI_MULTI_COMMANDS)
   string(REPLACE ":" ";" parts "${entry}")
   list(GET parts 0 cmd)
