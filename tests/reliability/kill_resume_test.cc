@@ -270,6 +270,34 @@ TEST(KillResume, MlnLearnPll) {
   KillAndResume(MlnLearn(root, false), root, kMoments, kSeed + 1);
 }
 
+// --resume without a checkpoint, a fresh start over one, and a checkpoint of other options are
+// refused; nothing is overwritten.
+TEST(KillResume, MlnLearnRefusesToMixRuns) {
+  const fs::path root = Root();
+  WriteSmokers(root, 60);
+  const Command c = MlnLearn(root, false);
+  const fs::path dir = root / "refusals";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string log = (root / "refusals.log").string();
+  std::vector<std::string> resume = c.args(dir);
+  resume.push_back("--resume");
+  EXPECT_EQ(Wait(Spawn(resume, log)), 66);  // nothing to resume
+  // A checkpoint left by a killed run (written here as that run would have).
+  const std::string ckpt = (dir / c.checkpoint).string();
+  ASSERT_TRUE(curio::WriteFileAtomically(ckpt, "{\"schema\": \"curio.mln-learn-checkpoint\", \"identity\": {}}\n").ok());
+  EXPECT_EQ(Wait(Spawn(c.args(dir), log)), 65);  // would start over an interrupted run
+  EXPECT_EQ(Wait(Spawn(resume, log)), 65);       // another run's checkpoint
+  EXPECT_TRUE(fs::exists(ckpt));
+  EXPECT_FALSE(fs::exists(dir / "learned.mln"));
+  std::vector<std::string> overwrite = c.args(dir);
+  overwrite.push_back("--overwrite");
+  EXPECT_EQ(Wait(Spawn(overwrite, log)), 0);
+  EXPECT_FALSE(fs::exists(ckpt));
+  EXPECT_EQ(Incomplete(dir / "learned.mln"), "");
+  EXPECT_EQ(Wait(Spawn(resume, log)), 65);  // completed: nothing to resume
+}
+
 // ---- curio kde fit -----------------------------------------------------------------------------
 
 TEST(KillResume, KdeFit) {
