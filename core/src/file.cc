@@ -50,6 +50,15 @@ Result<std::string> ReadFile(const std::string& path, const ReadFileOptions& opt
   if (std::filesystem::is_directory(status)) {
     return InvalidData(fmt::format("{}: is a folder, expected a file", path));
   }
+  // A regular file's size is known up front: refuse a too large one without reading it (pipes
+  // and other special files are still counted while reading).
+  if (std::filesystem::is_regular_file(status)) {
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec && size > options.max_bytes) {
+      return ResourceExhausted(fmt::format("{}: {} bytes, larger than the limit of {} bytes", path,
+                                           size, options.max_bytes));
+    }
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return IoError(fmt::format("{}: cannot open for reading: {}", path, ErrnoText(errno)));
   std::string content;

@@ -24,7 +24,8 @@ void LineColumn(std::string_view text, std::size_t offset, int first_line, int& 
 }
 
 // nlohmann's messages start with "[json.exception.parse_error.101] parse error at line 1,
-// column 5: "; keep only the reason, our location replaces theirs.
+// column 5: "; keep only the reason, our location replaces theirs. Its "last read: '...'" quotes
+// the input's bytes: control and non-ASCII bytes become \xNN so garbage stays printable.
 std::string Reason(const std::string& what) {
   auto pos = what.find(": ");
   std::string reason = pos == std::string::npos ? what : what.substr(pos + 2);
@@ -32,7 +33,45 @@ std::string Reason(const std::string& what) {
   if (reason.rfind("syntax error", 0) == 0 && colon != std::string::npos) {
     reason = reason.substr(colon + 2);
   }
-  return reason;
+  std::string printable;
+  printable.reserve(reason.size());
+  for (char ch : reason) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c >= 0x7f) {
+      printable += fmt::format("\\x{:02x}", c);
+    } else {
+      printable += ch;
+    }
+  }
+  return printable;
+}
+
+// Nesting deeper than this is refused before nlohmann parses: its DOM costs ~70 bytes per level
+// and a 100 MB "[[[[..." would need gigabytes (found by tests/reliability).
+constexpr int kMaxDepth = 512;
+
+// Offset of the bracket that opens level kMaxDepth + 1, or npos. Brackets inside strings do not
+// count; unbalanced brackets are left to the parser's own errors.
+std::size_t TooDeepAt(std::string_view text) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return std::string_view::npos;
 }
 
 Location At(const Location& where, std::string_view key) {
@@ -51,6 +90,12 @@ std::string Field(std::string_view prefix, std::string_view key) {
 }
 
 Result<Json> Parse(std::string_view text, const std::string& file, int first_line) {
+  if (const std::size_t deep = TooDeepAt(text); deep != std::string_view::npos) {
+    int line = 0, column = 0;
+    LineColumn(text, deep, first_line, line, column);
+    return ResourceExhausted(fmt::format("JSON nested deeper than {} levels", kMaxDepth),
+                             {file, line, column, {}});
+  }
   try {
     return Json::parse(text.begin(), text.end());
   } catch (const Json::parse_error& e) {

@@ -103,7 +103,14 @@ TEST_F(AtomicFileTest, ReadFileErrors) {
   ASSERT_TRUE(WriteFileAtomically(Path("big"), std::string(1000, 'a')).ok());
   ReadFileOptions limit;
   limit.max_bytes = 100;
-  EXPECT_EQ(ReadFile(Path("big"), limit).error().code(), StatusCode::kResourceExhausted);
+  const Status big = ReadFile(Path("big"), limit).error();
+  EXPECT_EQ(big.code(), StatusCode::kResourceExhausted);
+  // A regular file is refused by its size, before it is read.
+  EXPECT_NE(big.ToString().find("1000 bytes, larger than the limit of 100 bytes"),
+            std::string::npos)
+      << big;
+  limit.max_bytes = 1000;
+  EXPECT_TRUE(ReadFile(Path("big"), limit).ok());
 }
 
 TEST_F(AtomicFileTest, JournalAppendsCutsBackAndPublishes) {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 namespace curio::json {
@@ -16,6 +17,35 @@ TEST(Json, ParseErrorHasLineAndColumn) {
   EXPECT_EQ(r.error().location().line, 3);
   EXPECT_GT(r.error().location().column, 0);
   EXPECT_EQ(r.error().ToString().rfind("scene.json:3:", 0), 0u) << r.error();
+}
+
+TEST(Json, NestingDeeperThanTheLimitIsRefusedWhereItStarts) {
+  // 512 levels parse; the 513th bracket is refused at its line and column without building the
+  // DOM (a 100 MB "[[[[" would cost gigabytes).
+  const std::string ok = std::string(512, '[') + std::string(512, ']');
+  EXPECT_TRUE(Parse(ok).ok());
+  const std::string deep = "{\"a\":\n" + std::string(600, '[') + std::string(600, ']') + "}";
+  auto r = Parse(deep, "deep.json");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(r.error().location().line, 2);
+  EXPECT_EQ(r.error().location().column, 512);  // the object is level 1, so the 512th '['
+  EXPECT_NE(r.error().ToString().find("deeper than 512 levels"), std::string::npos) << r.error();
+  // Brackets inside strings (escaped quotes included) do not nest.
+  const std::string in_string = "[\"\\\"" + std::string(1000, '[') + "\"]";
+  EXPECT_TRUE(Parse(in_string).ok()) << Parse(in_string).error();
+}
+
+TEST(Json, GarbageInTheMessageIsEscaped) {
+  auto r = Parse(std::string("[1, \xff\x01\x7f]"), "garbage.json");
+  ASSERT_FALSE(r.ok());
+  const std::string text = r.error().ToString();
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    EXPECT_TRUE(u >= 0x20 && u < 0x7f) << "unprintable byte " << static_cast<int>(u) << " in "
+                                       << text;
+  }
+  EXPECT_NE(text.find("\\xff"), std::string::npos) << text;
 }
 
 TEST(Json, TypedAccessNamesFieldPath) {
