@@ -10,8 +10,8 @@ add_library(curio_kde
   src/evaluation.cc)
 add_library(curio::kde ALIAS curio_kde)
 target_include_directories(curio_kde PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# zlib reads gzip-compressed data sets (scikit-learn's digits.csv.gz); zlib1g-dev comes with
-# libpng-dev/libtiff-dev of scripts/install-deps.
+# zlib reads gzip-compressed data sets (scikit-learn's digits.csv.gz); zlib1g-dev is in
+# scripts/install-deps.
 find_package(ZLIB REQUIRED)
 target_link_libraries(curio_kde PUBLIC curio::core Eigen3::Eigen
   PRIVATE curio::warnings fmt::fmt ZLIB::ZLIB)
