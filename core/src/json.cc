@@ -51,8 +51,11 @@ std::string Reason(const std::string& what) {
 constexpr int kMaxDepth = 512;
 
 // Offset of the bracket that opens level kMaxDepth + 1, or npos. Brackets inside strings do not
-// count; unbalanced brackets are left to the parser's own errors.
+// count. The scan gives up (npos) at the first byte that cannot stand outside a JSON string, so
+// that garbage is reported by the parser at its first bad byte, not far into the file; unbalanced
+// brackets are left to the parser too.
 std::size_t TooDeepAt(std::string_view text) {
+  static constexpr std::string_view kOutsideStrings = " \t\r\n,:0123456789+-.eEtrufalsn";
   int depth = 0;
   bool in_string = false;
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -69,6 +72,8 @@ std::size_t TooDeepAt(std::string_view text) {
       if (++depth > kMaxDepth) return i;
     } else if (c == ']' || c == '}') {
       --depth;
+    } else if (kOutsideStrings.find(c) == std::string_view::npos) {
+      return std::string_view::npos;
     }
   }
   return std::string_view::npos;

@@ -181,7 +181,10 @@ std::string PathologicalKb(const std::string& weight) {
 }
 
 TEST(abduction_Search, PathologicalKbStopsAtTheTimeLimitWithBestSoFar) {
-  Document d = Parse(PathologicalKb("0.5"));
+  // Antecedent weights summing to 0.6 make every backchain cheaper, so the optimum lies at the
+  // depth limit behind an astronomical number of partial proofs: no machine proves it in 0.1 s
+  // (with weights summing to 1 a quiet machine did).
+  Document d = Parse(PathologicalKb("0.3"));
   AbductionOptions o;
   o.max_depth = 64;
   o.time_limit_s = 0.1;

@@ -34,6 +34,11 @@ TEST(Json, NestingDeeperThanTheLimitIsRefusedWhereItStarts) {
   // Brackets inside strings (escaped quotes included) do not nest.
   const std::string in_string = "[\"\\\"" + std::string(1000, '[') + "\"]";
   EXPECT_TRUE(Parse(in_string).ok()) << Parse(in_string).error();
+  // Garbage before the nesting limit is the parser's to report, at its first bad byte.
+  auto garbage = Parse("[[x" + std::string(600, '['), "garbage.json");
+  ASSERT_FALSE(garbage.ok());
+  EXPECT_EQ(garbage.error().code(), StatusCode::kInvalidData);
+  EXPECT_EQ(garbage.error().location().column, 3) << garbage.error();
 }
 
 TEST(Json, GarbageInTheMessageIsEscaped) {

@@ -3,8 +3,9 @@
 // pseudo-random moments (seeded) and resumed with --resume until it completes. Every resumed run
 // must end with output byte-identical to an uninterrupted run, no temporary or journal file may
 // be left behind, and no output file may ever be seen half-written: right after each kill,
-// every output that exists must parse completely. The moments are drawn uniformly from a little
-// before the uninterrupted run's first checkpoint to 10% past its end.
+// every output that exists must parse completely. A quarter of the moments fall before the first
+// checkpoint; the others are anchored to the killed run's own first checkpoint, so that they land
+// mid-run on a busy and on a quiet machine alike.
 //
 // CURIO_KILL_MOMENTS (default 5) sets the moments per command, CURIO_KILL_SEED (default 12) their
 // seed. Commands: curio run, curio kde fit, curio mln learn (PLL and discriminative). The ctest
@@ -137,7 +138,7 @@ Tally KillAndResume(const Command& cmd, const fs::path& root, int moments, std::
   const auto start = Clock::now();
   const pid_t ref_pid = Spawn(cmd.args(ref), (root / "reference.log").string());
   // When the reference wrote its first checkpoint (the process start-up, loading the shared
-  // libraries, takes most of a short run: moments are drawn from a little before this on).
+  // libraries, takes most of a short run).
   double first_checkpoint = -1.0;
   int status = 0;
   while (waitpid(ref_pid, &status, WNOHANG) == 0) {
@@ -148,20 +149,34 @@ Tally KillAndResume(const Command& cmd, const fs::path& root, int moments, std::
   }
   const int rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  const double from = first_checkpoint < 0 ? 0.0 : 0.8 * first_checkpoint;
   EXPECT_EQ(rc, 0) << cmd.name << ": the uninterrupted run failed; see " << (root / "reference.log");
   if (rc != 0) return t;
   for (const std::string& o : cmd.outputs) EXPECT_EQ(Incomplete(ref / o), "") << o;
   EXPECT_FALSE(fs::exists(ref / cmd.checkpoint));
   curio::Rng rng(seed);
+  // A quarter of the moments fall before the first checkpoint (from the start: the run starts
+  // over); the others are anchored to the killed run's own first checkpoint and fall within 0.8 of
+  // the reference's remaining time, so they land mid-run whether the machine is busy or quiet.
+  const double after = first_checkpoint < 0 ? wall : wall - first_checkpoint;
   for (int k = 0; k < moments; ++k) {
     ++t.moments;
-    const double at = rng.Uniform(from, 1.1 * wall);
+    const double u = rng.Uniform(0.0, 1.0);
+    const bool before_checkpoint = first_checkpoint < 0 || u < 0.25;
+    const double at = before_checkpoint ? rng.Uniform(0.0, first_checkpoint < 0 ? wall : first_checkpoint)
+                                        : (u - 0.25) / 0.75 * 0.8 * after;
     const fs::path dir = root / fmt::format("kill-{:02d}", k);
     fs::remove_all(dir);
     fs::create_directories(dir);
     const std::string log = (root / fmt::format("kill-{:02d}.log", k)).string();
+    const auto spawned = Clock::now();
     const pid_t pid = Spawn(cmd.args(dir), log);
+    if (!before_checkpoint) {
+      // Until this run's first checkpoint (or its end: the output is complete).
+      std::error_code ec;
+      while (!fs::exists(dir / cmd.checkpoint, ec) && !fs::exists(dir / cmd.done_marker, ec) &&
+             Clock::now() - spawned < std::chrono::duration<double>(10.0 * wall + 10.0))
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(at));
     kill(pid, SIGKILL);
     const int krc = Wait(pid);
@@ -201,9 +216,10 @@ Tally KillAndResume(const Command& cmd, const fs::path& root, int moments, std::
     EXPECT_EQ(Leftovers(dir), std::vector<std::string>{}) << cmd.name << " moment " << k;
     if (!::testing::Test::HasFailure()) fs::remove_all(dir);
   }
-  std::printf("%s: %d moments in [%.2f, %.2f) s: %d killed mid-run (%d resumed from a checkpoint, %d "
-              "restarted before the first), %d finished before the kill\n",
-              cmd.name.c_str(), t.moments, from, 1.1 * wall, t.killed, t.resumed, t.restarted, t.finished_before_kill);
+  std::printf("%s: %d moments (first checkpoint at %.2f s of %.2f s): %d killed mid-run (%d resumed "
+              "from a checkpoint, %d restarted before the first), %d finished before the kill\n",
+              cmd.name.c_str(), t.moments, first_checkpoint, wall, t.killed, t.resumed, t.restarted,
+              t.finished_before_kill);
   ::testing::Test::RecordProperty("moments", t.moments);
   ::testing::Test::RecordProperty("resumed", t.resumed);
   return t;
