@@ -167,24 +167,25 @@ TEST(abduction_Search, XorExcludesTheFactoringThatNeedsBothLiterals) {
 // predicate (branching), observations over variables that can all unify, depth 64; with weights
 // summing below 1 every backchain looks cheaper than assuming, so the search dives — stops
 // cleanly: within the time limit, or at the goal cap that bounds the search's memory.
-std::string PathologicalKb(const std::string& weight) {
+std::string PathologicalKb(const std::string& weight, int preds = 6, int observations = 30) {
   std::string kb;
-  for (int p = 0; p < 6; ++p)
-    for (int q = 0; q < 6; ++q)
+  for (int p = 0; p < preds; ++p)
+    for (int q = 0; q < preds; ++q)
       kb += "c" + std::to_string(p) + "_" + std::to_string(q) + ": p" + std::to_string(q) +
-            "(X, Y)^" + weight + ", p" + std::to_string((q + 1) % 6) + "(Y, Z)^" + weight + " -> p" + std::to_string(p) +
+            "(X, Y)^" + weight + ", p" + std::to_string((q + 1) % preds) + "(Y, Z)^" + weight + " -> p" + std::to_string(p) +
             "(X, Y).\n";
-  for (int i = 0; i < 30; ++i)
-    kb += "obs p" + std::to_string(i % 6) + "(A" + std::to_string(i) + ", A" +
+  for (int i = 0; i < observations; ++i)
+    kb += "obs p" + std::to_string(i % preds) + "(A" + std::to_string(i) + ", A" +
           std::to_string(i + 1) + ") : 10.\n";
   return kb;
 }
 
 TEST(abduction_Search, PathologicalKbStopsAtTheTimeLimitWithBestSoFar) {
   // Antecedent weights summing to 0.6 make every backchain cheaper, so the optimum lies at the
-  // depth limit behind an astronomical number of partial proofs: no machine proves it in 0.1 s
-  // (with weights summing to 1 a quiet machine did).
-  Document d = Parse(PathologicalKb("0.3"));
+  // depth limit behind an astronomical number of partial proofs; 144 cyclic rules and 60
+  // observations so that no machine proves it in 0.1 s (the 36-rule KB was proven in 80 ms on a
+  // quiet machine).
+  Document d = Parse(PathologicalKb("0.3", 12, 60));
   AbductionOptions o;
   o.max_depth = 64;
   o.time_limit_s = 0.1;
