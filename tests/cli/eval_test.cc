@@ -15,6 +15,7 @@
 
 #include "curio/core/file.h"
 #include "curio/core/json.h"
+#include "curio/testing/process.h"
 
 namespace {
 
@@ -31,28 +32,10 @@ std::string CaseDir() {
 
 /// Runs curio with `args`, stdout into `out_file`, stderr discarded; returns the exit code.
 int RunCurio(const std::vector<std::string>& args, const std::string& out_file) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<std::string> copy = args;
-    std::vector<char*> argv;
-    std::string bin = CURIO_BINARY;
-    argv.push_back(bin.data());
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (freopen(out_file.c_str(), "w", stdout) == nullptr) _exit(126);
-    if (freopen("/dev/null", "w", stderr) == nullptr) _exit(126);
-    execv(CURIO_BINARY, argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return curio::testing::Wait(curio::testing::Spawn(CURIO_BINARY, args, out_file));
 }
 
-std::string Content(const std::string& path) {
-  auto text = curio::ReadFile(path);
-  return text.ok() ? *text : std::string("<missing: ") + text.status().ToString() + ">";
-}
+std::string Content(const std::string& path) { return curio::testing::ContentOrMissing(path); }
 
 curio::json::Json Document(const std::string& path) {
   return curio::json::Json::parse(Content(path), nullptr, /*allow_exceptions=*/false);

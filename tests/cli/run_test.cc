@@ -17,6 +17,7 @@
 
 #include "curio/core/file.h"
 #include "curio/core/json.h"
+#include "curio/testing/process.h"
 
 namespace {
 
@@ -31,31 +32,9 @@ std::string Out(const std::string& name) {
   return (fs::path(CURIO_TEST_OUTPUT_DIR) / name).string();
 }
 
-/// Starts curio with `args`; returns the child's pid.
-pid_t Spawn(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<char*> argv;
-    std::string bin = CURIO_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    // Quiet: the test reads the files, not the text.
-    freopen("/dev/null", "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    execv(CURIO_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
-}
+/// Starts curio with `args` (output discarded: the test reads the files); returns the pid.
+pid_t Spawn(const std::vector<std::string>& args) { return curio::testing::Spawn(CURIO_BINARY, args); }
+using curio::testing::Wait;
 
 int RunCurio(const std::vector<std::string>& args) { return Wait(Spawn(args)); }
 
@@ -63,10 +42,7 @@ std::vector<std::string> RunArgs(const std::string& out) {
   return {"run", kDemo, "--out", out, "--checkpoint-every", "3", "--snapshot-every", "4"};
 }
 
-std::string Content(const std::string& path) {
-  auto text = curio::ReadFile(path);
-  return text.ok() ? *text : std::string("<missing: ") + text.status().ToString() + ">";
-}
+std::string Content(const std::string& path) { return curio::testing::ContentOrMissing(path); }
 
 /// Every learned model file of a run, concatenated with its name.
 std::string Models(const std::string& dir) {

@@ -9,7 +9,7 @@ curio_add_test(NAME kde_cli_test
   LIBS curio::kde curio::cli_framework fmt::fmt LABELS integration)
 # `curio kde fit` killed with SIGKILL and resumed: needs the real binary.
 if(TARGET curio)
-  curio_add_test(NAME kde_fit_resume_test SOURCES fit_resume_test.cc LIBS curio::core
+  curio_add_test(NAME kde_fit_resume_test SOURCES fit_resume_test.cc LIBS curio::core curio::test_support
     LABELS integration)
   target_compile_definitions(kde_fit_resume_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
   add_dependencies(kde_fit_resume_test curio)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "curio/core/file.h"
+#include "curio/testing/process.h"
 
 namespace {
 
@@ -28,39 +29,14 @@ std::string Out(const std::string& name) {
   return (dir / name).string();
 }
 
-pid_t Spawn(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<std::string> copy = args;
-    std::vector<char*> argv;
-    std::string bin = CURIO_BINARY;
-    argv.push_back(bin.data());
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (std::freopen("/dev/null", "w", stdout) == nullptr ||
-        std::freopen("/dev/null", "w", stderr) == nullptr)
-      _exit(126);
-    execv(CURIO_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
-}
+pid_t Spawn(const std::vector<std::string>& args) { return curio::testing::Spawn(CURIO_BINARY, args); }
+using curio::testing::Wait;
 
 std::vector<std::string> FitArgs(const std::string& model) {
   return {"kde", "fit", kWine, "--seed", "3", "--model", model, "--checkpoint-every", "4"};
 }
 
-std::string Content(const std::string& path) {
-  auto text = curio::ReadFile(path);
-  return text.ok() ? *text : "<missing: " + text.status().ToString() + ">";
-}
+std::string Content(const std::string& path) { return curio::testing::ContentOrMissing(path); }
 
 class KdeFitResume : public ::testing::Test {
  protected:

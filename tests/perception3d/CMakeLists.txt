@@ -10,7 +10,7 @@ curio_add_test(NAME perception3d_object_model_test SOURCES object_model_test.cc
   LIBS curio::perception3d LABELS integration)
 # `curio attend` through the real binary: exit codes and messages per bad input, tracked sequences.
 if(TARGET curio)
-  curio_add_test(NAME perception3d_cli_test SOURCES cli_test.cc LIBS curio::perception3d
+  curio_add_test(NAME perception3d_cli_test SOURCES cli_test.cc LIBS curio::perception3d curio::test_support
     LABELS integration)
   target_compile_definitions(perception3d_cli_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
   add_dependencies(perception3d_cli_test curio)

@@ -18,6 +18,7 @@
 #include "curio/core/json.h"
 #include "curio/perception3d/features.h"
 #include "curio/perception3d/io.h"
+#include "curio/testing/cli_binary.h"
 
 namespace curio::perception3d {
 namespace {
@@ -29,43 +30,14 @@ const std::string kFixtures = std::string(CURIO_FIXTURES_DIR) + "/rgbd";
 #define SKIP_WITHOUT_FIXTURES()                                                     \
   if (!std::filesystem::exists(kFixtures)) GTEST_SKIP() << "fixtures absent: " << kFixtures
 
-struct CurioRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
+using testing::CliRun;
+using testing::ExpectFailure;
+using testing::Slurp;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// Runs `curio <args>` (arguments quoted with Q), capturing stdout and stderr.
+CliRun Curio(const std::string& args) { return testing::RunBinary(CURIO_BINARY, args, kOut); }
 
-// Runs `curio <args>` (arguments are single-quoted for the shell), capturing stdout and stderr.
-CurioRun Curio(const std::string& args) {
-  // One file per case: ctest runs cases in parallel processes.
-  const std::string err_path =
-      kOut + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".stderr.txt";
-  const std::string cmd = std::string("'") + CURIO_BINARY + "' " + args + " 2>'" + err_path + "'";
-  CurioRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  std::size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = Slurp(err_path);
-  return r;
-}
-
-std::string Q(const std::string& s) { return "'" + s + "'"; }
-
-void ExpectFailure(const CurioRun& r, int code, const std::vector<std::string>& in_stderr) {
-  EXPECT_EQ(r.code, code) << r.err;
-  for (const auto& s : in_stderr) EXPECT_NE(r.err.find(s), std::string::npos) << "want \"" << s << "\" in: " << r.err;
-}
+std::string Q(const std::string& s) { return testing::ShellQuote(s); }
 
 TEST(perception3dCli, MissingPcdExits66) {
   const std::string path = kData + "/no_such.pcd";
@@ -163,7 +135,7 @@ TEST(perception3dCli, GrabberSequenceKeepsTrackIdsAndHasFeatures) {
     const std::string name = std::string("pcl_grabber_frame_") + stamp + ".pcd";
     std::filesystem::create_symlink(kFixtures + "/" + name, dir + "/" + name);
   }
-  const CurioRun r = Curio("--json attend --no-refine " + Q(dir));
+  const CliRun r = Curio("--json attend --no-refine " + Q(dir));
   ASSERT_EQ(r.code, 0) << r.err;
   auto doc = json::Parse(r.out);
   ASSERT_TRUE(doc.ok()) << doc.error();
@@ -199,7 +171,7 @@ TEST(perception3dCli, SequenceFrameWithoutTableIsSkippedWithExit1) {
   SKIP_WITHOUT_FIXTURES();
   const std::string office = kFixtures + "/pcl_office1.pcd";
   const std::string frame = kFixtures + "/pcl_grabber_frame_20121214T142255.814212.pcd";
-  const CurioRun r = Curio("--json attend --no-refine --no-features " + Q(frame) + " " + Q(office));
+  const CliRun r = Curio("--json attend --no-refine --no-features " + Q(frame) + " " + Q(office));
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find(office), std::string::npos) << r.err;
   auto doc = json::Parse(r.out);

@@ -6,7 +6,7 @@ if(TARGET curio_mln AND TARGET curio_session)
 endif()
 if(TARGET curio_mln AND TARGET curio_session AND TARGET curio_agent AND TARGET curio_kde)
   curio_add_test(NAME reliability_kill_resume_test SOURCES kill_resume_test.cc
-    LIBS curio::core curio::mln curio::kde fmt::fmt LABELS integration)
+    LIBS curio::core curio::mln curio::kde curio::test_support fmt::fmt LABELS integration)
   target_compile_definitions(reliability_kill_resume_test PRIVATE CURIO_BINARY="$<TARGET_FILE:curio>")
   add_dependencies(reliability_kill_resume_test curio)
   # The long version: 20 SIGKILL moments per command (label slow: not in the ci preset).

@@ -31,6 +31,7 @@
 #include "curio/core/rng.h"
 #include "curio/kde/concept_learner.h"
 #include "curio/mln/model.h"
+#include "curio/testing/process.h"
 
 namespace {
 
@@ -42,32 +43,13 @@ int EnvInt(const char* name, int fallback) {
   return v != nullptr && *v != '\0' ? std::atoi(v) : fallback;
 }
 
+/// Starts curio with `args`; stderr is appended to `log`.
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::vector<std::string> copy = args;
-    std::string bin = CURIO_BINARY;
-    std::vector<char*> argv{bin.data()};
-    for (auto& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (!freopen("/dev/null", "w", stdout) || !freopen(log.c_str(), "a", stderr)) _exit(126);
-    execv(CURIO_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
+  return curio::testing::Spawn(CURIO_BINARY, args, "/dev/null", log, /*append_stderr=*/true);
 }
+using curio::testing::Wait;
 
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
-}
-
-std::string Content(const fs::path& path) {
-  auto text = curio::ReadFile(path.string());
-  return text.ok() ? *text : "<missing: " + text.status().ToString() + ">";
-}
+std::string Content(const fs::path& path) { return curio::testing::ContentOrMissing(path.string()); }
 
 /// Empty when `path` is a complete file of its kind; otherwise what is wrong with it.
 std::string Incomplete(const fs::path& path) {
