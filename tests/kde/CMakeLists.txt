@@ -6,7 +6,7 @@ endforeach()
 # library into the test.
 curio_add_test(NAME kde_cli_test
   SOURCES cli_test.cc ${PROJECT_SOURCE_DIR}/cli/commands/kde.cc
-  LIBS curio::kde curio::cli_framework fmt::fmt LABELS integration)
+  LIBS curio::kde curio::cli_framework curio::test_support fmt::fmt LABELS integration)
 # `curio kde fit` killed with SIGKILL and resumed: needs the real binary.
 if(TARGET curio)
   curio_add_test(NAME kde_fit_resume_test SOURCES fit_resume_test.cc LIBS curio::core curio::test_support

@@ -7,34 +7,23 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curio/cli/app.h"
 #include "curio/core/json.h"
 #include "curio/core/rng.h"
+#include "curio/testing/cli_main.h"
 
 namespace curio::cli {
 void Register_kde(CLI::App& app, CommandRegistry& registry);
 namespace {
 
-struct Outcome {
-  int code = 0;
-  std::string out;
-  std::string err;
-};
+using Outcome = curio::testing::MainRun;
 
 Outcome Curio(std::vector<std::string> args) {
-  args.insert(args.begin(), "curio");
-  std::vector<const char*> argv;
-  for (const auto& a : args) argv.push_back(a.c_str());
-  std::ostringstream out, err;
-  Outcome r;
-  r.code = RunMain(static_cast<int>(argv.size()), argv.data(), Register_kde, out, err);
-  r.out = out.str();
-  r.err = err.str();
-  return r;
+  return curio::testing::RunCurioMain(Register_kde, std::move(args));
 }
 
 json::Json Doc(const Outcome& r) {
