@@ -12,6 +12,8 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <string>
+#include <unordered_set>
 
 #include "curio/abduction/abduce.h"
 #include "engine.h"
@@ -72,7 +74,8 @@ class Searcher {
   Searcher(const AbductionOptions& o, const Compiled& c, bool exhaustive, std::int64_t max_proofs)
       : o_(o), c_(c), state_(c, o.assertion_cost), exhaustive_(exhaustive),
         max_proofs_(max_proofs),
-        deadline_(Deadline::After(o.time_limit_s)) {}
+        deadline_(Deadline::After(o.time_limit_s)),
+        use_keys_(!exhaustive && state_.CanonicalKeysValid()) {}
 
   void Run() {
     if (!state_.Init()) {
@@ -97,6 +100,8 @@ class Searcher {
     pass_budget_ = summary_.nodes_expanded + kThresholdPassNodes;
     Recurse(root);
     pass_budget_ = -1;
+    seen_.clear();  // the threshold pass's subtrees were searched only to its threshold
+    seen_bytes_ = 0;
     if (stopped()) return;
     const bool enough = static_cast<int>(proofs_.size()) >= o_.k_best;
     if (abandoned_) {
@@ -193,7 +198,29 @@ class Searcher {
       Record();
       return;
     }
-    std::vector<Choice> choices;
+    if (!use_keys_) {
+      Expand(parent_f);
+      return;
+    }
+    // Transposition table (Reinefeld & Marsland 1994, for depth-first search): different decision
+    // sequences reach the same partial proof up to a renaming of Skolem terms (a literal factored
+    // with an explained literal, or backchained on the same rule with every antecedent factored
+    // with that literal's; the same groups formed in another order). A state whose subtree was
+    // searched to the end has had every completion below the current bound recorded then: the
+    // bound only falls, so searching it again cannot find anything.
+    std::string key;
+    state_.CanonicalKey(key);
+    if (seen_.count(key) != 0) {
+      ++summary_.nodes_transposed;
+      return;
+    }
+    Expand(parent_f);
+    if (stopped() || abandoned_ || seen_bytes_ > kSeenBytes) return;
+    seen_bytes_ += key.size() + 64;
+    seen_.insert(std::move(key));
+  }
+
+  void Expand(double parent_f) {    std::vector<Choice> choices;
     state_.Choices(o_, choices);
     const State::Mark mark = state_.Save();
     // Evaluate every child's bound, then visit them cheapest first.
@@ -260,6 +287,11 @@ class Searcher {
   double threshold_ = kInf;     // current IDA* threshold
   double next_threshold_ = kInf;  // least bound cut by the threshold in this iteration
   bool overflow_ = false;
+  // Keys of the states whose subtrees were searched to the end in this pass (bounded memory).
+  bool use_keys_ = false;
+  std::unordered_set<std::string> seen_;
+  std::size_t seen_bytes_ = 0;
+  static constexpr std::size_t kSeenBytes = std::size_t{64} << 20;
 };
 
 }  // namespace

@@ -215,6 +215,14 @@ class State {
   Proof Extract(const AbductionOptions& o) const;
   /// Canonical text of the decisions, to tell k-best proofs apart.
   std::string Signature() const;
+  /// Writes to `out` a description of everything the completions of this state depend on, up to
+  /// a renaming of the Skolem terms: two states with equal keys have the same completions (and
+  /// the same pruned search below them). Valid only when CanonicalKeysValid().
+  void CanonicalKey(std::string& out) const;
+  /// Keys ignore the goals' parents and how many goals a group holds, so they are exact only
+  /// when no explanation cycle can be formed within the depth limit (no predicate reaches itself)
+  /// and there are no exclusions (which count goals).
+  bool CanonicalKeysValid() const;
 
  private:
   int NewCell(Term::Kind kind, int sym, int first, int n);
@@ -292,6 +300,9 @@ class State {
   mutable std::vector<DualClient> scratch_dual_;
   mutable std::unordered_map<std::int64_t, int> scratch_class_ids_;
   mutable std::vector<double> scratch_future_;
+  // Per predicate: least cost of an open assume-mode goal, and whether one has depth left.
+  mutable std::vector<double> scratch_open_min_;
+  mutable std::vector<char> scratch_open_bc_;
   // Least cost of a literal created by a fixed-cost antecedent, or below one, that the open goals
   // can still reach.
   mutable std::vector<double> scratch_fixed_;
@@ -299,6 +310,13 @@ class State {
   mutable std::vector<int> scratch_leaf_;
   mutable std::vector<std::pair<int, double>> scratch_buckets_;
   mutable std::vector<int> by_pred_start_, by_pred_items_;  // goals grouped by predicate (CSR)
+  // Scratch of CanonicalKey: Skolem names by representative cell, rendered group items.
+  mutable std::vector<int> key_names_;
+  mutable int key_next_name_ = 0;
+  mutable std::vector<std::pair<std::string, int>> key_items_;
+  mutable std::vector<std::string> key_parts_;
+  void KeyTerm(int cell, bool name_new, std::string& out) const;
+  void KeyGoal(const Goal& g, bool name_new, std::string& out) const;
 };
 
 }  // namespace curio::abduction::internal

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -418,9 +419,15 @@ double State::LowerBound() const {
     fill.assign(by_pred_start_.begin(), by_pred_start_.end() - 1);
     for (int j = 0; j < n; ++j) by_pred_items_[U(fill[U(goals_[U(j)].pred)]++)] = j;
   }
+  scratch_open_min_.assign(pc, inf);
+  scratch_open_bc_.assign(pc, 0);
   for (int j : agenda_) {
     const Goal& g = goals_[U(j)];
     const int r = g.mode == Mode::kAssume ? std::max(0, c_.max_depth - g.depth) : 0;
+    if (g.mode == Mode::kAssume) {
+      scratch_open_min_[U(g.pred)] = std::min(scratch_open_min_[U(g.pred)], g.cost);
+      if (r >= 1) scratch_open_bc_[U(g.pred)] = 1;
+    }
     const auto& set = c_.t().reach[U(g.pred * d1 + r)];
     for (std::size_t k = 0; k < w; ++k) scratch_once_[k] |= set[k];
     count_bits(set, scratch_count_);
@@ -465,7 +472,21 @@ double State::LowerBound() const {
     if (r.group != i || !Decided(i)) continue;
     scratch_group_[U(r.pred / 64)] |= std::uint64_t{1} << (r.pred % 64);
     if (c_.leaf[U(r.pred)] && r.fate != Fate::kAsserted) continue;  // counted in (a)
-    if (!r.explained && !bit(scratch_once_, r.pred)) lb += r.gmin;     // (b)
+    if (r.explained) continue;
+    if (!bit(scratch_once_, r.pred)) {  // (b)
+      lb += r.gmin;
+      continue;
+    }
+    if (r.fate != Fate::kAssumed) continue;
+    // (b') An assumed group becomes free only when a member is explained: a later literal of its
+    // predicate that joins and backchains (it needs depth left) or is proved (it needs facts).
+    // Otherwise later members can only lower it to the cheapest literal of that predicate still
+    // to come: an open goal, or one that backchaining or a fixed-cost antecedent creates.
+    const int p = r.pred;
+    if (!c_.facts_by_pred[U(p)].empty() ||
+        (!c_.rules_by_pred[U(p)].empty() && (scratch_open_bc_[U(p)] || Explainable(p))))
+      continue;
+    lb += std::min({r.gmin, scratch_open_min_[U(p)], scratch_future_[U(p)], scratch_fixed_[U(p)]});
   }
   scratch_clients_.clear();
   for (int j : agenda_) {  // (c)
@@ -1042,6 +1063,120 @@ Proof State::Extract(const AbductionOptions& o) const {
     return a.literal < b.literal;
   });
   return p;
+}
+
+bool State::CanonicalKeysValid() const {
+  if (!c_.exclusions.empty()) return false;
+  const int d1 = c_.max_depth + 1;
+  for (int p = 0; p < c_.PredCount(); ++p) {
+    const auto& set = c_.t().reach1[U(p * d1 + c_.max_depth)];
+    if ((set[U(p / 64)] >> (p % 64)) & 1U) return false;
+  }
+  return true;
+}
+
+namespace {
+// Binary key pieces (a key is compared and hashed, never printed).
+void KeyInt(std::string& out, int v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void KeyDouble(std::string& out, double v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
+}  // namespace
+
+void State::KeyTerm(int cell, bool name_new, std::string& out) const {
+  const int c = Find(cell);
+  const Cell& t = cells_[U(c)];
+  switch (t.kind) {
+    case Term::Kind::kVariable:
+      if (t.sym != kNone) {  // observation variables keep their identity
+        out += 'v';
+        KeyInt(out, t.sym);
+      } else if (key_names_[U(c)] != kNone || name_new) {
+        if (key_names_[U(c)] == kNone) key_names_[U(c)] = key_next_name_++;
+        out += 's';
+        KeyInt(out, key_names_[U(c)]);
+      } else {
+        out += '_';
+      }
+      return;
+    case Term::Kind::kConstant:
+      out += 'c';
+      KeyInt(out, t.sym);
+      return;
+    case Term::Kind::kCompound:
+      out += 'f';
+      KeyInt(out, t.sym);
+      KeyInt(out, t.n);
+      for (int i = 0; i < t.n; ++i) KeyTerm(cell_args_[U(t.first + i)], name_new, out);
+      return;
+  }
+}
+
+void State::KeyGoal(const Goal& g, bool name_new, std::string& out) const {
+  const Goal& root = g.group == kNone ? g : goals_[U(g.group)];
+  const Goal& e = root.explained ? goals_[U(root.explainer)] : root;
+  // Open: what its choices and bound depend on. Explained groups pay nothing and differ only in
+  // the explanation (kept so that k-best explanations stay distinct). Other groups: what they pay
+  // and what the dominance test of Choices reads.
+  if (g.fate == Fate::kOpen) {
+    out += 'o';
+    KeyInt(out, static_cast<int>(g.mode));
+    KeyDouble(out, g.cost);
+    KeyInt(out, g.depth);
+  } else if (root.explained) {
+    out += 'e';
+    KeyInt(out, e.fate == Fate::kProved ? e.fact : kNone);
+    KeyInt(out, e.fate == Fate::kProved ? kNone : e.rule);
+  } else {
+    out += 'a';
+    KeyInt(out, static_cast<int>(g.fate));
+    KeyDouble(out, g.gmin);
+    KeyDouble(out, g.cost);
+    KeyInt(out, g.depth);
+  }
+  KeyInt(out, g.pred);
+  for (int i = 0; i < g.n; ++i) KeyTerm(lit_args_[U(g.first + i)], name_new, out);
+}
+
+// Skolem terms are named in order of first appearance: the open goals in agenda order, then the
+// groups sorted by their text with unnamed Skolem terms blank, then the inequalities. Ties in that
+// order can give two isomorphic states different keys (a missed transposition), never the
+// reverse: a key spells out every goal, group and inequality.
+void State::CanonicalKey(std::string& out) const {
+  out.clear();
+  key_names_.assign(cells_.size(), kNone);
+  key_next_name_ = 0;
+  for (auto it = agenda_.rbegin(); it != agenda_.rend(); ++it) KeyGoal(goals_[U(*it)], true, out);
+  key_items_.clear();
+  for (int i = 0; i < static_cast<int>(goals_.size()); ++i) {
+    const Goal& g = goals_[U(i)];
+    if (g.group != i || !Decided(i)) continue;
+    key_items_.emplace_back(std::string(), i);
+    KeyGoal(g, false, key_items_.back().first);
+  }
+  std::sort(key_items_.begin(), key_items_.end());
+  key_parts_.resize(key_items_.size());
+  for (std::size_t k = 0; k < key_items_.size(); ++k) {
+    key_parts_[k].clear();
+    KeyGoal(goals_[U(key_items_[k].second)], true, key_parts_[k]);
+  }
+  std::sort(key_parts_.begin(), key_parts_.end());
+  out += '|';
+  for (std::size_t k = 0; k < key_parts_.size(); ++k) {
+    // Two explained groups with one literal are one: a literal joining either pays nothing.
+    if (k > 0 && key_parts_[k][0] == 'e' && key_parts_[k] == key_parts_[k - 1]) continue;
+    out += key_parts_[k];
+  }
+  key_parts_.clear();
+  for (const auto& [x, y] : neq_) {
+    std::string a, b;
+    KeyTerm(x, true, a);
+    KeyTerm(y, true, b);
+    if (b < a) std::swap(a, b);
+    key_parts_.push_back(a + '=' + b);
+  }
+  std::sort(key_parts_.begin(), key_parts_.end());
+  key_parts_.erase(std::unique(key_parts_.begin(), key_parts_.end()), key_parts_.end());
+  out += '|';
+  for (const std::string& part : key_parts_) out += part;
 }
 
 std::string State::Signature() const {

@@ -92,6 +92,7 @@ struct Summary {
   std::int64_t nodes_expanded = 0;
   std::int64_t nodes_generated = 0;
   std::int64_t nodes_pruned = 0;   // dropped by the bound or as duplicates
+  std::int64_t nodes_transposed = 0;  // skipped: a renaming of a state searched to the end
   int goal_literals_max = 0;       // largest partial proof seen
   double seconds = 0.0;
   std::string message;             // human-readable reason, e.g. "no proof: x != x"
