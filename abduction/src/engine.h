@@ -247,6 +247,9 @@ class State {
   /// Lower bound on what the open goals `clients` pay through their own fates: an LP dual of
   /// the covering of their explanations by the classes of literals they would create.
   double ClientsBound(const std::vector<int>& clients) const;
+  /// Admissible bound from the most the open goals can still save on the decided groups.
+  double SavingsBound() const;
+  static constexpr int kSavingsNodes = 4096;  // literals SavingsBound may visit (else no bound)
   /// Cheapest cost at which a member of class (q, key constant k) could still be created.
   double ClassCost(int q, int k) const;
   /// True when an open goal could still create a literal of q above the depth limit (so that it
@@ -303,6 +306,8 @@ class State {
   // Per predicate: least cost of an open assume-mode goal, and whether one has depth left.
   mutable std::vector<double> scratch_open_min_;
   mutable std::vector<char> scratch_open_bc_;
+  mutable std::vector<double> scratch_save_max_;
+  mutable std::vector<int> scratch_save_count_;
   // Least cost of a literal created by a fixed-cost antecedent, or below one, that the open goals
   // can still reach.
   mutable std::vector<double> scratch_fixed_;

@@ -465,6 +465,24 @@ double State::LowerBound() const {
         scratch_fixed_[q] = std::min(scratch_fixed_[q], fa.cost * row[q]);
     }
   }
+  // Canonical proofs: an assumed group with the same literal as another assumed group, or as an
+  // explained one, is dominated by the proof in which its members joined that group (the merged
+  // group pays the minimum, or nothing), which the search reaches when the predicate cannot
+  // reach itself (no cycle can close). Leaves are checked in (a).
+  for (std::size_t p = 0; p < pc; ++p) {
+    if (c_.leaf[p] || by_pred_start_[p + 1] - by_pred_start_[p] < 2) continue;
+    if (bit(c_.t().reach1[p * U(d1) + U(c_.max_depth)], static_cast<int>(p))) continue;
+    scratch_roots_.clear();
+    for (int bi = by_pred_start_[p]; bi < by_pred_start_[p + 1]; ++bi) {
+      const int i = by_pred_items_[U(bi)];
+      const Goal& g = goals_[U(i)];
+      if (g.group != i || !Decided(i) || !(g.explained || g.fate == Fate::kAssumed)) continue;
+      for (int other : scratch_roots_)
+        if ((!g.explained || !goals_[U(other)].explained) && SameLiteral(goals_[U(other)], g))
+          return inf;
+      scratch_roots_.push_back(i);
+    }
+  }
   double lb = 0.0;
   scratch_group_.assign(w, 0);
   for (int i = 0; i < n; ++i) {
@@ -582,6 +600,85 @@ double State::LowerBound() const {
     }
     lb += best;
     s = e;
+  }
+  return std::max(lb, SavingsBound());
+}
+
+// A second admissible bound, by what the open goals can still save. Every final group pays at
+// least what its founder (first member) brings — gmin for a decided unexplained group, 0 for an
+// explained one, the cost of a later literal that is assumed, 0 for one explained — minus what
+// each later member saves by joining: at most M_q − c for a literal of cost c joining a group
+// of predicate q (a group's pay never exceeds M_q, the dearest decided group or literal still to
+// come of q), at most M_q when it joins and backchains. Summing per literal, the least
+// contribution of each open goal is a min over its fates in which a backchain adds the least
+// contributions of the antecedents, so a goal that could explain one of several rules counts
+// only one of them (the bound above lets every group be lowered at once).
+double State::SavingsBound() const {
+  const std::size_t pc = U(c_.PredCount());
+  const double inf = std::numeric_limits<double>::infinity();
+  scratch_save_max_.assign(pc, -inf);
+  scratch_save_count_.assign(pc, 0);
+  double lb = 0.0;
+  for (int i = 0; i < static_cast<int>(goals_.size()); ++i) {
+    const Goal& r = goals_[U(i)];
+    if (r.group != i || !Decided(i)) continue;
+    scratch_save_count_[U(r.pred)] += 2;  // any other literal of r.pred can join it
+    if (r.explained) continue;
+    lb += r.gmin;
+    scratch_save_max_[U(r.pred)] = std::max(scratch_save_max_[U(r.pred)], r.gmin);
+  }
+  // Pass 1: every literal the open goals could create (M_q and whether q can be joined).
+  int budget = kSavingsNodes;
+  auto enumerate = [&](auto& self, int q, double c, int rest, Mode mode, const Goal* g) -> bool {
+    if (--budget < 0) return false;
+    scratch_save_max_[U(q)] = std::max(scratch_save_max_[U(q)], c);
+    ++scratch_save_count_[U(q)];
+    if (mode != Mode::kAssume || rest < 1) return true;
+    for (int ri : c_.rules_by_pred[U(q)]) {
+      const CRule& rule = c_.rules[U(ri)];
+      if (!rule.usable || (g != nullptr && !HeadFits(*g, rule.head))) continue;
+      for (const CAnte& a : rule.body) {
+        if (a.lit.pred == kNone) continue;
+        const double ca = a.fixed_cost ? *a.fixed_cost
+                          : a.mode == Mode::kAssert ? assertion_cost_ : a.weight * c;
+        if (!self(self, a.lit.pred, ca, rest - 1, a.mode, nullptr)) return false;
+      }
+    }
+    return true;
+  };
+  for (int j : agenda_) {
+    const Goal& g = goals_[U(j)];
+    if (!enumerate(enumerate, g.pred, g.cost, c_.max_depth - g.depth, g.mode, &g)) return 0.0;
+  }
+  // Pass 2: the least contribution of each open goal.
+  auto contribution = [&](auto& self, int q, double c, int rest, Mode mode, const Goal* g) -> double {
+    const bool facts = !c_.facts_by_pred[U(q)].empty();
+    if (mode == Mode::kProve) return 0.0;
+    const bool joinable = scratch_save_count_[U(q)] >= 2;
+    const double m = scratch_save_max_[U(q)];
+    double best = facts ? 0.0 : c;  // proved, or assumed / left open
+    if (joinable) best = std::min(best, -std::max(0.0, m - c));
+    if (mode == Mode::kAssume && rest >= 1) {
+      double b = inf;
+      for (int ri : c_.rules_by_pred[U(q)]) {
+        const CRule& rule = c_.rules[U(ri)];
+        if (!rule.usable || (g != nullptr && !HeadFits(*g, rule.head))) continue;
+        double sum = 0.0;
+        for (const CAnte& a : rule.body) {
+          if (a.lit.pred == kNone) continue;
+          const double ca = a.fixed_cost ? *a.fixed_cost
+                            : a.mode == Mode::kAssert ? assertion_cost_ : a.weight * c;
+          sum += self(self, a.lit.pred, ca, rest - 1, a.mode, nullptr);
+        }
+        b = std::min(b, sum);
+      }
+      if (b < inf) best = std::min(best, joinable ? b - m : b);
+    }
+    return best;
+  };
+  for (int j : agenda_) {
+    const Goal& g = goals_[U(j)];
+    lb += contribution(contribution, g.pred, g.cost, c_.max_depth - g.depth, g.mode, &g);
   }
   return lb;
 }

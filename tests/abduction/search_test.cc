@@ -2,6 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "curio/abduction/abduce.h"
 #include "curio/abduction/format.h"
@@ -230,7 +234,26 @@ TEST(abduction_Search, OptionsValidateNamesTheField) {
 
 // ---- Oracle: random small KBs, search vs exhaustive enumeration. ----
 
-bool IsCanonical(const KnowledgeBase& kb, const Problem& problem, const Proof& p) {
+// Whether `pred` can reach itself in 1..depth backchaining steps (then an explanation cycle could
+// close through it).
+bool SelfReaching(const KnowledgeBase& kb, const std::string& pred, int depth) {
+  std::set<std::string> frontier{pred};
+  for (int step = 0; step < depth && !frontier.empty(); ++step) {
+    std::set<std::string> next;
+    for (const Rule& r : kb.rules)
+      for (const Literal& h : r.head)
+        if (frontier.count(h.predicate) != 0)
+          for (const Antecedent& a : r.body) next.insert(a.literal.predicate);
+    if (next.count(pred) != 0) return true;
+    frontier = std::move(next);
+  }
+  return false;
+}
+
+// Canonical proofs (the search's k best range over them): no assumed literal equal to another
+// assumed literal or to an explained (backchained or proved) one, when its predicate is a leaf
+// (no rules, no facts) or cannot reach itself within the depth: joining them is never dearer.
+bool IsCanonical(const KnowledgeBase& kb, const Problem& problem, const Proof& p, int depth) {
   auto leaf = [&](const std::string& pred) {
     for (const Rule& r : kb.rules)
       for (const Literal& h : r.head)
@@ -241,19 +264,32 @@ bool IsCanonical(const KnowledgeBase& kb, const Problem& problem, const Proof& p
       if (f.predicate == pred) return false;
     return true;
   };
-  for (std::size_t i = 0; i < p.assumed.size(); ++i)
+  auto mergeable = [&](const std::string& pred) {
+    return leaf(pred) || !SelfReaching(kb, pred, depth);
+  };
+  for (std::size_t i = 0; i < p.assumed.size(); ++i) {
+    const Literal& a = p.assumed[i].literal;
+    if (!mergeable(a.predicate)) continue;
     for (std::size_t j = i + 1; j < p.assumed.size(); ++j)
-      if (p.assumed[i].literal == p.assumed[j].literal && leaf(p.assumed[i].literal.predicate))
+      if (a == p.assumed[j].literal) return false;
+    for (const ProofNode& n : p.nodes)
+      if ((n.fate == ProofNode::Fate::kBackchained || n.fate == ProofNode::Fate::kProved) &&
+          n.literal == a)
         return false;
+  }
   return true;
 }
 
-TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
-  Rng rng(20261213);
+// The search against exhaustive enumeration on `trials` random KBs: same least cost, admissible
+// root bound, and k best no dearer than the distinct canonical enumerated costs. Returns how
+// many were compared; `transposed` sums the search's transposition-table hits.
+int CompareWithOracle(Rng& rng, int trials, bool acyclic, double obs_const,
+                      std::int64_t* transposed = nullptr) {
   int compared = 0;
-  for (int trial = 0; trial < 200; ++trial) {
+  for (int trial = 0; trial < trials; ++trial) {
     const std::string text = RandomKb(rng, static_cast<int>(rng.UniformInt(2, 5)),
-                                      static_cast<int>(rng.UniformInt(1, 3)));
+                                      static_cast<int>(rng.UniformInt(1, acyclic ? 4 : 3)),
+                                      /*asserts=*/true, acyclic, obs_const);
     Result<Document> d = ParseDocument(text, "random.abd", Syntax::kNative);
     if (!d.ok()) continue;  // random arity clashes are rejected by the parser; fine
     const int depth = static_cast<int>(rng.UniformInt(0, 3));
@@ -263,22 +299,22 @@ TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
     Result<std::vector<Proof>> all = EnumerateAllProofs(o, d->kb, d->problems[0], 20'000);
     if (!all.ok()) continue;  // too many proofs to enumerate
     Result<AbductionResult> r = Abduce(o, d->kb, d->problems[0]);
-    ASSERT_TRUE(r.ok()) << r.error();
-    ASSERT_EQ(all->empty(), r->proofs.empty()) << text;
-    if (all->empty()) continue;
-    ASSERT_TRUE(r->summary.proven_optimal);
+    EXPECT_TRUE(r.ok()) << r.error();
+    if (!r.ok()) return compared;
+    EXPECT_EQ(all->empty(), r->proofs.empty()) << text;
+    if (transposed != nullptr) *transposed += r->summary.nodes_transposed;
+    if (all->empty() || r->proofs.empty()) continue;
+    EXPECT_TRUE(r->summary.proven_optimal);
     // The bound is admissible: never above the true optimum.
     EXPECT_LE(r->summary.root_lower_bound, all->front().cost + 1e-9) << "trial " << trial << "\n"
                                                                      << text;
     EXPECT_NEAR(r->proofs[0].cost, all->front().cost, 1e-9)
         << "trial " << trial << " depth " << depth << "\n" << text;
     // k-best: sorted, each a real proof cost, and the i-th no dearer than the i-th distinct
-    // enumerated cost (distinct costs are distinct explanations).
-    // k-best ranges over canonical proofs: no two assumed groups of a leaf predicate (no rules,
-    // no facts) with equal literals, since joining them is never dearer.
+    // enumerated cost among canonical proofs (distinct costs are distinct explanations).
     std::vector<double> distinct;
     for (const Proof& p : *all)
-      if (IsCanonical(d->kb, d->problems[0], p) &&
+      if (IsCanonical(d->kb, d->problems[0], p, depth) &&
           (distinct.empty() || p.cost > distinct.back() + 1e-9))
         distinct.push_back(p.cost);
     for (std::size_t i = 0; i < r->proofs.size(); ++i) {
@@ -289,12 +325,27 @@ TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
       for (const Proof& p : *all) real = real || std::abs(p.cost - r->proofs[i].cost) < 1e-9;
       EXPECT_TRUE(real) << "trial " << trial << " proof " << i;
       if (i < distinct.size()) {
-        EXPECT_LE(r->proofs[i].cost, distinct[i] + 1e-9) << "trial " << trial;
+        EXPECT_LE(r->proofs[i].cost, distinct[i] + 1e-9) << "trial " << trial << "\n" << text;
       }
     }
     ++compared;
   }
-  EXPECT_GT(compared, 100);
+  return compared;
+}
+
+TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnRandomKbs) {
+  Rng rng(20261213);
+  EXPECT_GT(CompareWithOracle(rng, 200, /*acyclic=*/false, 0.6), 100);
+}
+
+// Acyclic KBs without xor and with mostly variable observations: the search uses its
+// partial-proof keys (transpositions) and the merging of equal assumed literals of every
+// predicate, and factoring through variables is frequent.
+TEST(abduction_Oracle, LeastCostEqualsExhaustiveEnumerationOnAcyclicVariableKbs) {
+  Rng rng(20261214);
+  std::int64_t transposed = 0;
+  EXPECT_GT(CompareWithOracle(rng, 300, /*acyclic=*/true, 0.2, &transposed), 150);
+  EXPECT_GT(transposed, 0);  // the keys were exercised
 }
 
 // Small plan-recognition KBs (the structure of the benchmark: shared plan literals, steps and

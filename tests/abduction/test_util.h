@@ -35,7 +35,11 @@ inline std::string Assumed(const Proof& p) {
 
 // A random small KB in the native format: rules over p/1, q/2, r/1, s/2, t/1 with assume, prove,
 // assert (unless `asserts` is false) and fixed-cost antecedents, sometimes a fact and an xor.
-inline std::string RandomKb(Rng& rng, int n_rules, int n_obs, bool asserts = true) {
+// `acyclic`: every rule's body predicates come after its head's in that list, there is no xor,
+// and observation arguments are constants with probability `obs_const` (the partial-proof keys
+// of the search are used exactly on such KBs).
+inline std::string RandomKb(Rng& rng, int n_rules, int n_obs, bool asserts = true,
+                            bool acyclic = false, double obs_const = 0.6) {
   const char* preds[] = {"p", "q", "r", "s", "t"};
   const int arity[] = {1, 2, 1, 2, 1};
   const char* vars[] = {"X", "Y", "Z"};
@@ -44,7 +48,7 @@ inline std::string RandomKb(Rng& rng, int n_rules, int n_obs, bool asserts = tru
     std::string s = std::string(preds[p]) + "(";
     for (int i = 0; i < arity[p]; ++i) {
       if (i) s += ", ";
-      const bool use_const = obs ? rng.Uniform() < 0.6 : rng.Uniform() < 0.15;
+      const bool use_const = obs ? rng.Uniform() < obs_const : rng.Uniform() < 0.15;
       s += use_const ? consts[rng.UniformInt(0, 1)] : vars[rng.UniformInt(0, 2)];
     }
     return s + ")";
@@ -52,12 +56,15 @@ inline std::string RandomKb(Rng& rng, int n_rules, int n_obs, bool asserts = tru
   std::string kb;
   for (int r = 0; r < n_rules; ++r) {
     const int n_body = static_cast<int>(rng.UniformInt(1, 2));
+    const int head = acyclic ? static_cast<int>(rng.UniformInt(0, 3)) : -1;
     kb += "r" + std::to_string(r) + ": ";
     for (int b = 0; b < n_body; ++b) {
       const double mode = rng.Uniform();
       kb += b ? ", " : "";
       if (mode < 0.08 && asserts) kb += "!";  // assert
-      kb += lit(static_cast<int>(rng.UniformInt(0, 4)), false);
+      kb += lit(static_cast<int>(acyclic ? rng.UniformInt(std::int64_t{head} + 1, 4)
+                                         : rng.UniformInt(0, 4)),
+                false);
       if (mode >= 0.08 && mode < 0.14) {
         kb += "?";  // prove
       } else if (mode >= 0.14 && mode < 0.26) {
@@ -66,10 +73,10 @@ inline std::string RandomKb(Rng& rng, int n_rules, int n_obs, bool asserts = tru
         kb += "^" + std::to_string(0.2 + 0.1 * static_cast<double>(rng.UniformInt(0, 8)));
       }
     }
-    kb += " -> " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
+    kb += " -> " + lit(acyclic ? head : static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
   }
   if (rng.Uniform() < 0.3) kb += "fact q(a, b).\n";
-  if (rng.Uniform() < 0.25) kb += "xor " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ", " +
+  if (!acyclic && rng.Uniform() < 0.25) kb += "xor " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ", " +
                                   lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
   for (int o = 0; o < n_obs; ++o)
     kb += "obs " + lit(static_cast<int>(rng.UniformInt(0, 4)), true) + " : " +
