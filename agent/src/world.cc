@@ -7,7 +7,7 @@
 
 namespace curio::agent {
 namespace {
-constexpr std::array<std::pair<ActionKind, std::string_view>, 14> kNames{{
+constexpr std::array<std::pair<ActionKind, std::string_view>, 16> kNames{{
     {ActionKind::kAttend, "attend"},
     {ActionKind::kLookAround, "lookAround"},
     {ActionKind::kPoint, "point"},
@@ -22,6 +22,8 @@ constexpr std::array<std::pair<ActionKind, std::string_view>, 14> kNames{{
     {ActionKind::kUpdate, "update"},
     {ActionKind::kUnlearn, "unlearn"},
     {ActionKind::kSay, "say"},
+    {ActionKind::kAskToShow, "askToShow"},
+    {ActionKind::kLearnView, "learnView"},
 }};
 }  // namespace
 
@@ -46,7 +48,8 @@ bool IsSpeechAct(ActionKind kind) {
     case ActionKind::kAskIfValue:
     case ActionKind::kAskIfPoint:
     case ActionKind::kAcknowledge:
-    case ActionKind::kSay: return true;
+    case ActionKind::kSay:
+    case ActionKind::kAskToShow: return true;
     default: return false;
   }
 }

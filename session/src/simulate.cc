@@ -55,6 +55,8 @@ std::string Table3Name(ActionKind k) {
     case ActionKind::kUpdate: return "update";
     case ActionKind::kUnlearn: return "unlearn";
     case ActionKind::kSay: return "say";
+    case ActionKind::kAskToShow: return "askToShow";
+    case ActionKind::kLearnView: return "learnView";
   }
   return "say";
 }

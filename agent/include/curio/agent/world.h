@@ -45,6 +45,8 @@ enum class ActionKind : std::uint8_t {
   kUpdate,        // update(o,c,v): learn concept c = v from the features of object o
   kUnlearn,       // unlearn(o,c,v): remove the sample of o from the model of c = v (a correction)
   kSay,           // any other utterance (free text)
+  kAskToShow,     // askToShow(o, side): "Please show me its other side." (a view-sphere gap)
+  kLearnView,     // learnView(o, v): add the view of o as it lies now to the 3-D model of type v
 };
 
 /// The Table 3 name of an action kind, e.g. "askThisOpen", "lookAround", "update".
@@ -73,8 +75,9 @@ struct Point3 {
 ///   attend, point, askIf*: object (+ position: where the agent believes it is);
 ///   askThisOpen: object, concept_name; askThisPolar / askIfValue / answerValue: object,
 ///   concept_name, value; askForObject: concept_name, value; update / unlearn: object,
-///   concept_name, value; lookAround: view; every speech act: utterance (the realised text, e.g.
-///   "Is this red?").
+///   concept_name, value; lookAround: view; askToShow: object, side (+ turn_rad: the turn the
+///   robot expects); learnView: object, value (the type); every speech act: utterance (the
+///   realised text, e.g. "Is this red?").
 /// For answerValue, `certainty` is "certain" | "belief" | "unknown" (SYSTEM.md certainty levels)
 /// and `value` is empty when the robot does not know.
 struct RobotAction {
@@ -86,6 +89,8 @@ struct RobotAction {
   std::string certainty;
   ViewDirection view;
   std::string utterance;
+  Point3 side;            // askToShow: unit direction in the type model's frame to be shown
+  double turn_rad = 0.0;  // askToShow: the turn about the vertical that shows it (left > 0)
 };
 
 /// What came of an action. A world reports kNotReported when the action was carried out but no
@@ -145,6 +150,43 @@ struct Observation {
   bool frame_missing = false;  // a frame was due but the recording lacks it (counted, not fatal)
 };
 
+/// One uncovered part of the view sphere of a type model: a direction (unit vector in the model's
+/// frame) where the model's predicted detection success p(o|θ) is below the gap threshold.
+struct TypeModelGap {
+  Point3 direction;
+  double detection = 0.0;  // p(o|θ) there
+  double gain = 0.0;       // g = p̂_{n+1}(o) − p̂_n(o) of a view from there
+};
+
+/// What the robot's view-based 3-D model of an object's type knows about itself (seed 002 §2.4),
+/// as the world's perception reports it: completeness p̂(o) = Σ_θ p(θ) p(o|θ), its gaps, and the
+/// best next view the tutor can show by turning the object about the vertical. The expected gain
+/// of a turn is g(θ) · p(o|θ): a view is learned only if it can be registered to the model, which
+/// succeeds about as often as the model recognises itself from there.
+struct TypeModelReport {
+  std::string type;             // the model's label
+  int views = 0;                // registered views
+  double completeness = 0.0;    // p̂_n(o) in [0, 1]
+  double covered_fraction = 0.0;  // prior mass of directions with p(o|θ) >= the gap threshold
+  std::vector<TypeModelGap> gaps;  // uncovered directions, largest gain first (at most a few)
+  double best_gain = 0.0;       // predicted g of the best reachable next view
+  double best_expected_gain = 0.0;  // best_gain · p(o|θ) there (what the turn is chosen by)
+  double best_turn_rad = 0.0;   // turn about the vertical that shows it (left = counter-clockwise)
+  Point3 best_side;             // its direction in the model frame (unit)
+};
+
+/// The robot's view-based type models behind a world (the session simulator implements it with
+/// curio::perception3d; the agent sees only this interface). Views are learned when the robot
+/// executes update(o, type, v) and learnView(o, v) on the world.
+class TypeModels {
+ public:
+  virtual ~TypeModels() = default;
+  /// The model of type `type` learned from object `object`, or nullopt when it has no view yet.
+  /// An error Status means the world's perception itself failed.
+  virtual Result<std::optional<TypeModelReport>> Report(const std::string& object,
+                                                        const std::string& type) = 0;
+};
+
 /// The world the executor acts on. Implementations: session's simulator (closed loop) and
 /// recording replayer (open loop). Not thread-safe; one agent drives one world.
 class World {
@@ -170,6 +212,10 @@ class World {
 
   /// True when the world reacts to actions (simulator); false for a recording replayer.
   virtual bool ClosedLoop() const = 0;
+
+  /// The view-based type models of the world's perception, or null when it has none (the
+  /// default: recordings and the plain simulator).
+  virtual TypeModels* type_models() { return nullptr; }
 };
 
 }  // namespace curio::agent
