@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -58,6 +59,10 @@ struct ObjectState {
   std::set<std::string> learned;    // concepts whose models took this object's features
   std::set<std::string> unlearned;  // "concept=value" corrections already applied
   double last_seen = 0.0;
+  /// The world's view-based model of this object's type, once the type is known and the world
+  /// has one (World::type_models); refreshed every cycle while the object is in view.
+  std::optional<TypeModelReport> type_model;
+  bool view_shown = false;  // the tutor turned it to show a gap (askToShow); view not learned yet
 };
 
 /// A tutor's question awaiting the robot's answer (askValue of Table 2, or a polar question).
