@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <set>
 
 namespace curio::agent {
@@ -227,6 +229,26 @@ Result<Problem> BuildProblem(const Motive& motive, const AgentBeliefs& b, const 
       pb.Goal("arm-resting", {});
       break;
     }
+    case MotiveKind::kCompleteTypeModel: {
+      const ObjectState* o = b.FindObject(motive.object);
+      if (o == nullptr) return InvalidArgument("motive " + motive.key + ": unknown object");
+      if (!o->type_model) return InvalidArgument("motive " + motive.key + ": no type model");
+      const std::string os = Sym(o->id);
+      pb.Object(os, "thing");
+      if (o->analysed) pb.Fact("analysed", {os});
+      const auto visible = b.Visible();
+      if (visible.size() == 1 && visible.front()->id == o->id) pb.Fact("in-focus", {os});
+      if (!b.arm_resting && b.pointed_at == o->id) pb.Fact("in-focus", {os});
+      pb.Fact("type-model-gap", {os});
+      if (o->view_shown) pb.Fact("side-shown", {os});
+      // The key names the number of views the motive started from (GenerateTypeModelMotives):
+      // a model with more views has learned the view it was for, and only the arm is left.
+      if (motive.key != fmt::format("view:{}:{}", o->id, o->type_model->views))
+        pb.Fact("view-learned", {os});
+      pb.Goal("view-learned", {os});
+      pb.Goal("arm-resting", {});
+      break;
+    }
     case MotiveKind::kNonSituatedLearning: {
       if (motive.concept_name.empty() || motive.value.empty())
         return InvalidArgument("motive " + motive.key + ": no model to improve");
@@ -254,6 +276,7 @@ Mechanism PlanMechanism(const Motive& motive, const std::vector<GroundAction>& s
       return Mechanism::kTutorAssisted;  // label already given in answer to an earlier question
     case MotiveKind::kExploreScene: return Mechanism::kExploration;
     case MotiveKind::kNonSituatedLearning: return Mechanism::kNonSituated;
+    case MotiveKind::kCompleteTypeModel: return Mechanism::kViewCompletion;
     case MotiveKind::kAnswerQuestion:
       if (has("point-to-object")) return Mechanism::kAnswerPointing;
       if (has("verify-reference-by-describing")) return Mechanism::kAnswerVerbal;
@@ -294,6 +317,14 @@ std::string RealiseVerifyValue(const std::string& c, const std::string& v) {
 std::string RealiseAskForObject(const std::string& c, const std::string& v) {
   if (c == "type") return fmt::format("Please, show me {}.", Article(v));
   return fmt::format("Please, show me something {}.", v);
+}
+
+std::string RealiseAskToShow(double turn_rad) {
+  // A turn of more than 135 degrees shows the far side; a smaller one the side now on the
+  // robot's left (counter-clockwise turn seen from above) or right.
+  constexpr double kFarSide = 0.75 * std::numbers::pi;
+  if (std::abs(turn_rad) >= kFarSide) return "Please show me its other side.";
+  return turn_rad > 0 ? "Please show me its left side." : "Please show me its right side.";
 }
 
 Result<Step> StepFor(const GroundAction& a, const AgentBeliefs& b, const Thresholds& t) {
@@ -398,6 +429,21 @@ Result<Step> StepFor(const GroundAction& a, const AgentBeliefs& b, const Thresho
     r.concept_name = a.args[0];
     r.value = Unsym(a.args[1]);
     r.utterance = RealiseAskForObject(r.concept_name, r.value);
+  } else if (n == "ask-to-show" || n == "learn-view") {
+    CURIO_ASSIGN_OR_RETURN(const ObjectState* o, object(0));
+    if (!o->type_model)
+      return InvalidArgument("step " + a.ToString() + ": " + o->id + " has no type model");
+    set_object(o);
+    r.concept_name = "type";
+    r.value = o->type_model->type;
+    if (n == "ask-to-show") {
+      r.kind = ActionKind::kAskToShow;
+      r.side = o->type_model->best_side;
+      r.turn_rad = o->type_model->best_turn_rad;
+      r.utterance = RealiseAskToShow(r.turn_rad);
+    } else {
+      r.kind = ActionKind::kLearnView;
+    }
   } else {
     return InvalidArgument("step " + a.ToString() + " has no robot action (unknown operator)");
   }

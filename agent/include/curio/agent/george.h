@@ -55,5 +55,7 @@ std::string RealiseAnswer(const std::string& concept_name,
                           Certainty certainty);
 std::string RealiseVerifyValue(const std::string& concept_name, const std::string& value);
 std::string RealiseAskForObject(const std::string& concept_name, const std::string& value);
+/// "Please show me its other side." (|turn| >= 135°), else its left (turn > 0) or right side.
+std::string RealiseAskToShow(double turn_rad);
 
 }  // namespace curio::agent
