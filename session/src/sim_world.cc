@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "curio/session/tutor.h"
 #include "curio/session/writer.h"
@@ -193,6 +194,16 @@ Result<agent::ActionResult> SimWorld::Execute(const agent::RobotAction& a) {
   now_ += result.duration;
   ApplyTutorEvents();
   return result;
+}
+
+bool SimWorld::TurnObject(const std::string& id, double yaw_rad) {
+  for (PlacedObject& o : scene_.objects) {
+    if (o.id != id) continue;
+    o.yaw = std::remainder(o.yaw + yaw_rad, 2.0 * std::numbers::pi);
+    dirty_ = true;
+    return true;
+  }
+  return false;
 }
 
 bool SimWorld::Finished() const { return tutor_.Finished() || now_ >= options_.max_time; }

@@ -172,6 +172,9 @@ class SimWorld : public agent::World {
   const std::optional<RenderedFrame>& last_frame() const { return last_frame_; }
   /// Duration the world charges for an action kind (seconds).
   static double Duration(agent::ActionKind kind);
+  /// The tutor turns object `id` in its place about the vertical by `yaw_rad` (counter-clockwise
+  /// seen from above), as asked by askToShow; false when it is not on the table.
+  bool TurnObject(const std::string& id, double yaw_rad);
 
  private:
   void ApplyTutorEvents();
