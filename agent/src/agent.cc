@@ -147,6 +147,31 @@ void Agent::Perceive(const Observation& obs) {
   started_ = true;
 }
 
+namespace {
+// The type the robot believes an object has: the tutor's word, else the value it learned.
+std::string KnownType(const ObjectState& o) {
+  if (auto t = o.told.find("type"); t != o.told.end()) return t->second;
+  if (!o.learned.contains("type")) return "";
+  auto r = o.recognition.find("type");
+  return r == o.recognition.end() ? "" : r->second.Top().first;
+}
+}  // namespace
+
+Status Agent::RefreshTypeModels(World& world) {
+  TypeModels* models = options_.motivation.max_type_views > 0 ? world.type_models() : nullptr;
+  if (models == nullptr) return Status::Ok();
+  for (auto& o : beliefs_.objects) {
+    if (!o.visible || !o.analysed) continue;
+    const std::string type = KnownType(o);
+    if (type.empty()) {
+      o.type_model.reset();
+      continue;
+    }
+    CURIO_ASSIGN_OR_RETURN(o.type_model, models->Report(o.id, type));
+  }
+  return Status::Ok();
+}
+
 // ---------------------------------------------------------------------------------------------
 // The tutor's intentions become beliefs: told / rejected values, questions with candidates.
 std::string Agent::FocusObject() const {
@@ -464,6 +489,12 @@ void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
         if (std::hypot(v.pan - beliefs_.view.pan, v.tilt - beliefs_.view.tilt) > 0.2)
           beliefs_.unviewed.push_back(v);
       break;
+    case ActionKind::kAskToShow:
+      if (o != nullptr) o->view_shown = true;
+      break;
+    case ActionKind::kLearnView:
+      if (o != nullptr) o->view_shown = false;
+      break;
     case ActionKind::kAcknowledge:
     case ActionKind::kSay: break;
   }
@@ -539,7 +570,20 @@ Status Agent::Act(World& world, const TraceSink& trace) {
     return Status::Ok();
   }
   CURIO_ASSIGN_OR_RETURN(agent::Step step, StepFor(plan_.front(), beliefs_, options_.thresholds));
+  // A learned view changes the type model: its completeness before and after go into the trace.
+  double completeness_before = -1.0, completeness_after = -1.0;
+  ObjectState* viewed = step.action.kind == ActionKind::kLearnView
+                            ? beliefs_.FindObject(step.action.object)
+                            : nullptr;
+  if (viewed != nullptr && viewed->type_model)
+    completeness_before = viewed->type_model->completeness;
   CURIO_ASSIGN_OR_RETURN(ActionResult result, world.Execute(step.action));
+  if (viewed != nullptr && result.outcome == ActionOutcome::kSucceeded &&
+      world.type_models() != nullptr) {
+    CURIO_ASSIGN_OR_RETURN(viewed->type_model,
+                           world.type_models()->Report(viewed->id, step.action.value));
+    if (viewed->type_model) completeness_after = viewed->type_model->completeness;
+  }
   const Mechanism mech = mechanism_of_[m->id];
   ++stats_.actions;
   ++stats_.by_mechanism[std::string(MechanismName(mech))];
@@ -554,11 +598,22 @@ Status Agent::Act(World& world, const TraceSink& trace) {
   r.outcome = std::string(OutcomeName(result.outcome));
   r.motive = m->key;
   r.utterance = step.action.utterance;
+  r.completeness_before = completeness_before;
+  r.completeness_after = completeness_after;
   if (trace) trace(r);
   beliefs_.now = world.Now();
   beliefs_.last_activity = beliefs_.now;
   if (result.outcome != ActionOutcome::kSucceeded) {
     ++stats_.failed_actions;
+    if (viewed != nullptr) {
+      // A refused view (it could not be registered) is refused again if retried: the motive
+      // fails at once and its next try asks to be shown a side again from the object's new pose.
+      viewed->view_shown = false;
+      motives_.Fail(m->id, beliefs_.now);
+      plan_.clear();
+      plan_motive_ = 0;
+      return Status::Ok();
+    }
     if (++action_failures_ > options_.action_retries) {
       motives_.Fail(m->id, beliefs_.now);
       plan_.clear();
@@ -591,6 +646,7 @@ Status Agent::Step(World& world, const TraceSink& trace, const WarningSink& warn
   Perceive(*obs);
   for (const TutorUtterance& u : obs->utterances) Hear(u, trace, warn);
   if (beliefs_.models.empty()) beliefs_.models = models_->Introspect();
+  CURIO_RETURN_IF_ERROR(RefreshTypeModels(world));
   motives_.Update(GenerateMotives(beliefs_, options_.motivation), beliefs_.now);
   return Act(world, trace);
 }
@@ -631,6 +687,12 @@ json::OrderedJson Agent::Snapshot() const {
     }
     e["told"] = o.told;
     e["learned"] = o.learned;
+    if (o.type_model)
+      e["type_model"] = {{"type", o.type_model->type},
+                         {"views", o.type_model->views},
+                         {"completeness", o.type_model->completeness},
+                         {"gaps", o.type_model->gaps.size()},
+                         {"best_expected_gain", o.type_model->best_expected_gain}};
     j["objects"].push_back(e);
   }
   j["questions"] = json::OrderedJson::array();

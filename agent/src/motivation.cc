@@ -12,7 +12,7 @@
 
 namespace curio::agent {
 namespace {
-constexpr std::array<std::pair<Mechanism, std::string_view>, 10> kMechanisms{{
+constexpr std::array<std::pair<Mechanism, std::string_view>, 11> kMechanisms{{
     {Mechanism::kAttention, "attention"},
     {Mechanism::kTutorDriven, "tutor_driven"},
     {Mechanism::kAutonomous, "autonomous"},
@@ -23,6 +23,7 @@ constexpr std::array<std::pair<Mechanism, std::string_view>, 10> kMechanisms{{
     {Mechanism::kAnswerVerbal, "answer_verbal"},
     {Mechanism::kAnswerPointing, "answer_pointing"},
     {Mechanism::kNone, "none"},
+    {Mechanism::kViewCompletion, "view_completion"},
 }};
 
 bool IsOpen(MotiveStatus s) {
@@ -67,20 +68,23 @@ std::string_view MotiveKindName(MotiveKind k) {
     case MotiveKind::kLearnObjectFeature: return "learn_object_feature";
     case MotiveKind::kExploreScene: return "explore_scene";
     case MotiveKind::kNonSituatedLearning: return "non_situated_learning";
+    case MotiveKind::kCompleteTypeModel: return "complete_type_model";
   }
   return "unknown";
 }
 
 // Table 1: interaction drive = answering tutor's requests, situated tutor-driven learning;
 // extrospection = attention, autonomous / tutor-assisted learning, exploration; introspection =
-// non-situated tutor-assisted learning.
+// non-situated tutor-assisted learning. Completing a type model is situated learning about an
+// object in view, so it is extrospection too.
 Drive DriveOf(MotiveKind k) {
   switch (k) {
     case MotiveKind::kAnswerQuestion:
     case MotiveKind::kTutorDrivenLearning: return Drive::kInteraction;
     case MotiveKind::kAnalyseProtoObject:
     case MotiveKind::kLearnObjectFeature:
-    case MotiveKind::kExploreScene: return Drive::kExtrospection;
+    case MotiveKind::kExploreScene:
+    case MotiveKind::kCompleteTypeModel: return Drive::kExtrospection;
     case MotiveKind::kNonSituatedLearning: return Drive::kIntrospection;
   }
   return Drive::kIntrospection;
@@ -116,6 +120,12 @@ Status MotivationOptions::Validate() const {
   if (!(interaction_gain > 0.0))
     return InvalidArgument(
         fmt::format("MotivationOptions::interaction_gain = {:g}; must be > 0", interaction_gain));
+  if (max_type_views < 0)
+    return InvalidArgument(
+        fmt::format("MotivationOptions::max_type_views = {}; must be >= 0", max_type_views));
+  if (!(view_min_gain >= 0.0 && view_min_gain <= 1.0))
+    return InvalidArgument(
+        fmt::format("MotivationOptions::view_min_gain = {:g}; must be in [0, 1]", view_min_gain));
   return Status::Ok();
 }
 
@@ -209,12 +219,31 @@ std::vector<Motive> GenerateNonSituatedMotives(const AgentBeliefs& b, const Moti
   return out;
 }
 
+std::vector<Motive> GenerateTypeModelMotives(const AgentBeliefs& b, const MotivationOptions& o) {
+  std::vector<Motive> out;
+  if (o.max_type_views <= 0) return out;
+  for (const ObjectState* obj : b.Visible()) {
+    if (!obj->analysed || !obj->type_model) continue;
+    const TypeModelReport& r = *obj->type_model;
+    if (r.views >= o.max_type_views || r.best_expected_gain < o.view_min_gain) continue;
+    Motive m = Make(MotiveKind::kCompleteTypeModel,
+                    fmt::format("view:{}:{}", obj->id, r.views),
+                    r.best_expected_gain);
+    m.object = obj->id;
+    m.concept_name = "type";
+    m.value = r.type;
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 std::vector<Motive> GenerateMotives(const AgentBeliefs& b, const MotivationOptions& o) {
   std::vector<Motive> all;
   for (auto* gen : {&GenerateAnswerMotives,
                     &GenerateTutorDrivenMotives,
                     &GenerateAttentionMotives,
                     &GenerateLearningMotives,
+                    &GenerateTypeModelMotives,
                     &GenerateExplorationMotives,
                     &GenerateNonSituatedMotives}) {
     auto part = (*gen)(b, o);

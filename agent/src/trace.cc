@@ -27,6 +27,11 @@ std::string TraceLine(const TraceRecord& r) {
   if (!r.concept_name.empty()) args["concept"] = r.concept_name;
   if (!r.value.empty()) args["value"] = r.value;
   if (!r.certainty.empty()) args["certainty"] = r.certainty;
+  // Rounded like the times, so the line does not depend on the last bits of the model's sums.
+  if (r.completeness_before >= 0.0)
+    args["completeness_before"] = std::round(r.completeness_before * 1e4) / 1e4;
+  if (r.completeness_after >= 0.0)
+    args["completeness_after"] = std::round(r.completeness_after * 1e4) / 1e4;
   j["args"] = args;
   j["outcome"] = r.outcome;
   if (!r.motive.empty()) j["motive"] = r.motive;
@@ -81,6 +86,14 @@ Result<std::vector<TraceRecord>> ParseTrace(std::string_view text, const std::st
         CURIO_RETURN_IF_ERROR(OptionalString(a, "concept", aw, r.concept_name));
         CURIO_RETURN_IF_ERROR(OptionalString(a, "value", aw, r.value));
         CURIO_RETURN_IF_ERROR(OptionalString(a, "certainty", aw, r.certainty));
+        for (auto [key, field] : {std::pair{"completeness_before", &r.completeness_before},
+                                  std::pair{"completeness_after", &r.completeness_after}}) {
+          if (!a.contains(key)) continue;
+          CURIO_ASSIGN_OR_RETURN(*field, json::GetNumber(a, key, aw));
+          if (!(*field >= 0.0 && *field <= 1.0))
+            return InvalidData(fmt::format("{} must be in [0, 1], got {:g}", key, *field),
+                               Location{file, line, 0, std::string("args.") + key});
+        }
       }
     } else {
       return InvalidData("kind must be \"robot\" or \"tutor\", got \"" + r.kind + "\"",

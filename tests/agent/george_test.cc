@@ -94,7 +94,7 @@ TEST(agent_George, DomainParses) {
   auto d = GeorgeDomain();
   ASSERT_TRUE(d.ok()) << d.error();
   EXPECT_EQ(d->name, "george");
-  EXPECT_EQ(d->actions.size(), 16U);
+  EXPECT_EQ(d->actions.size(), 18U);  // George's 14 + look-around, ask-for-object, ask-to-show, learn-view
 }
 
 // A confident, discriminating recognition: two values known, the top one from 3 samples, George's
@@ -171,6 +171,84 @@ TEST(agent_George, SeveralObjectsInViewPointBeforeAsking) {
   EXPECT_EQ(p.steps[0], "(point-to-object o1)");
   EXPECT_EQ(p.steps[1], "(ask-open o1 colour)");
   EXPECT_DOUBLE_EQ(p.cost, 2 + 2 + 10 + 2);
+}
+
+Motive ViewMotive(const std::string& object) {
+  Motive m;
+  m.kind = MotiveKind::kCompleteTypeModel;
+  m.key = "view:" + object + ":1";
+  m.object = object;
+  m.concept_name = "type";
+  return m;
+}
+
+TypeModelReport Gap(double turn_rad) {
+  TypeModelReport r;
+  r.type = "mug";
+  r.views = 1;
+  r.best_expected_gain = 0.1;
+  r.best_turn_rad = turn_rad;
+  r.best_side = {0.0, 0.0, -1.0};
+  return r;
+}
+
+TEST(agent_George, TypeModelGapAsksToShowThenLearnsTheView) {
+  AgentBeliefs b;
+  b.objects = {Obj("o1", {})};
+  b.objects[0].type_model = Gap(3.0);
+  auto p = PlanFor(ViewMotive("o1"), b);
+  ASSERT_EQ(p.steps.size(), 2U);
+  EXPECT_EQ(p.steps[0], "(ask-to-show o1)");
+  EXPECT_EQ(p.steps[1], "(learn-view o1)");
+  EXPECT_DOUBLE_EQ(p.cost, 2 + 5);
+  EXPECT_EQ(p.mechanism, Mechanism::kViewCompletion);
+  // Shown already (askToShow succeeded): only the view is left to learn.
+  b.objects[0].view_shown = true;
+  p = PlanFor(ViewMotive("o1"), b);
+  ASSERT_EQ(p.steps.size(), 1U);
+  EXPECT_EQ(p.steps[0], "(learn-view o1)");
+  // The view learned (the model has two views now): nothing left but the arm.
+  b.objects[0].type_model->views = 2;
+  p = PlanFor(ViewMotive("o1"), b);
+  EXPECT_TRUE(p.steps.empty());
+  b.objects[0].type_model->views = 1;
+  // Two objects in view: "its" needs pointing first.
+  b.objects[0].view_shown = false;
+  b.objects.push_back(Obj("o2", {}));
+  p = PlanFor(ViewMotive("o1"), b);
+  ASSERT_EQ(p.steps.size(), 4U);
+  EXPECT_EQ(p.steps[0], "(point-to-object o1)");
+  EXPECT_EQ(p.steps[1], "(ask-to-show o1)");
+  // Without a type model there is nothing to plan for.
+  b.objects[0].type_model.reset();
+  EXPECT_EQ(BuildProblem(ViewMotive("o1"), b, Thresholds{}).error().code(),
+            StatusCode::kInvalidArgument);
+}
+
+GroundAction StepOn(const std::string& name, const std::string& object) {
+  GroundAction a;
+  a.name = name;
+  a.args = {object};
+  return a;
+}
+
+TEST(agent_George, AskToShowCarriesTheSideAndSaysWhichSide) {
+  AgentBeliefs b;
+  b.objects = {Obj("o1", {})};
+  b.objects[0].type_model = Gap(3.0);
+  auto step = StepFor(StepOn("ask-to-show", "o1"), b, Thresholds{});
+  ASSERT_TRUE(step.ok()) << step.error();
+  EXPECT_EQ(step->action.kind, ActionKind::kAskToShow);
+  EXPECT_EQ(ActionName(step->action.kind), "askToShow");
+  EXPECT_EQ(step->action.value, "mug");
+  EXPECT_EQ(step->action.side, (Point3{0.0, 0.0, -1.0}));
+  EXPECT_EQ(step->action.utterance, "Please show me its other side.");
+  EXPECT_EQ(RealiseAskToShow(0.8), "Please show me its left side.");
+  EXPECT_EQ(RealiseAskToShow(-0.8), "Please show me its right side.");
+  auto learn = StepFor(StepOn("learn-view", "o1"), b, Thresholds{});
+  ASSERT_TRUE(learn.ok()) << learn.error();
+  EXPECT_EQ(learn->action.kind, ActionKind::kLearnView);
+  EXPECT_TRUE(learn->action.utterance.empty());
 }
 
 TEST(agent_George, CorrectionUnlearnsTheRejectedValue) {

@@ -25,6 +25,56 @@ TEST(agent_Motivation, TableOneDrives) {
   EXPECT_EQ(DriveOf(MotiveKind::kLearnObjectFeature), Drive::kExtrospection);
   EXPECT_EQ(DriveOf(MotiveKind::kExploreScene), Drive::kExtrospection);
   EXPECT_EQ(DriveOf(MotiveKind::kNonSituatedLearning), Drive::kIntrospection);
+  EXPECT_EQ(DriveOf(MotiveKind::kCompleteTypeModel), Drive::kExtrospection);
+}
+
+TypeModelReport Report(int views, double expected_gain) {
+  TypeModelReport r;
+  r.type = "mug";
+  r.views = views;
+  r.completeness = 0.3;
+  r.best_expected_gain = expected_gain;
+  r.best_gain = 2 * expected_gain;
+  return r;
+}
+
+TEST(agent_Motivation, TypeModelGapsRaiseAMotiveOnlyWhenAskedFor) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", true), Visible("o2", true), Visible("o3", true), Visible("o4", false)};
+  b.objects[0].type_model = Report(1, 0.12);
+  b.objects[1].type_model = Report(3, 0.2);    // has max_type_views views already
+  b.objects[2].type_model = Report(1, 0.005);  // nothing worth a view
+  b.objects[3].type_model = Report(1, 0.3);    // not analysed
+  EXPECT_TRUE(GenerateTypeModelMotives(b, {}).empty());  // off by default (eval table5)
+  MotivationOptions o;
+  o.max_type_views = 3;
+  const auto ms = GenerateTypeModelMotives(b, o);
+  ASSERT_EQ(ms.size(), 1U);
+  EXPECT_EQ(ms[0].key, "view:o1:1");  // a learned view makes the next gap a new motive
+  EXPECT_EQ(ms[0].kind, MotiveKind::kCompleteTypeModel);
+  EXPECT_DOUBLE_EQ(ms[0].gain, 0.12);
+  EXPECT_EQ(ms[0].value, "mug");
+  b.objects[0].visible = false;  // out of view: nothing to show
+  EXPECT_TRUE(GenerateTypeModelMotives(b, o).empty());
+  o.max_type_views = -1;
+  EXPECT_EQ(o.Validate().message(), "MotivationOptions::max_type_views = -1; must be >= 0");
+}
+
+TEST(agent_Motivation, TypeModelMotivesAreRankedByGainWithTheOtherLearningGoals) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", true)};
+  b.objects[0].features["colour"] = {0.0};
+  Recognition r;
+  r.gain = 0.05;
+  b.objects[0].recognition["colour"] = r;
+  b.objects[0].type_model = Report(1, 0.2);
+  MotivationOptions o;
+  o.max_type_views = 4;
+  MotiveManager mm(o);
+  mm.Update(GenerateMotives(b, o), 0.0);
+  Motive* m = mm.Select(UnitCost, 0.0);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->kind, MotiveKind::kCompleteTypeModel);  // 0.2 beats the colour gain 0.05
 }
 
 TEST(agent_Motivation, HigherDriveSuppressesLower) {

@@ -149,6 +149,9 @@ class Agent {
   std::vector<std::pair<std::string, double>> Resolve(
       const std::vector<std::pair<std::string, std::string>>& referring) const;
   void Recognise(ObjectState& o);
+  /// Asks the world's type models (if any, and if type-model completion is on) about every
+  /// visible analysed object whose type the robot knows.
+  Status RefreshTypeModels(World& world);
   Result<Plan> PlanFor(const Motive& m);
   Status Act(World& world, const TraceSink& trace);
   void ApplyEffects(const RobotAction& a, const Motive& m);

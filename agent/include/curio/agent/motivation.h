@@ -35,9 +35,10 @@ enum class Mechanism : std::uint8_t {
   kAnswerVerbal,    // 2: verbal disambiguation
   kAnswerPointing,  // 3: disambiguation by pointing
   kNone,
+  kViewCompletion,  // asking to be shown a view-sphere gap of a type model (not in Table 5)
 };
 /// "attention", "tutor_driven", "autonomous", "tutor_assisted", "exploration", "non_situated",
-/// "answer", "answer_verbal", "answer_pointing", "none".
+/// "answer", "answer_verbal", "answer_pointing", "none", "view_completion".
 std::string_view MechanismName(Mechanism m);
 Result<Mechanism> ParseMechanism(std::string_view name);
 
@@ -53,6 +54,7 @@ enum class MotiveKind : std::uint8_t {
   kLearnObjectFeature,   // LearnObjectFeatureMotive (autonomous or tutor-assisted)
   kExploreScene,         // LookAtViewConeMotive
   kNonSituatedLearning,  // RobotNonSituatedMotive
+  kCompleteTypeModel,    // fill a gap of an object's view-based type model (seed 002 §2.4)
 };
 std::string_view MotiveKindName(MotiveKind k);
 Drive DriveOf(MotiveKind k);
@@ -96,6 +98,12 @@ struct MotivationOptions {
   double autonomous_uncertainty = 0.01;  // Agent::Create sets it from Thresholds
   int max_tries = 3;                // failures before a motive becomes impossible
   double interaction_gain = 100.0;  // George's goal weight for tutor-initiative motives
+  /// Asking to be shown the gaps of view-based type models (World::type_models): a motive is
+  /// raised for a visible object whose type model has fewer than `max_type_views` views and whose
+  /// best next view is expected to gain at least `view_min_gain` completeness. 0 (the default,
+  /// used by `eval table5`) raises none.
+  int max_type_views = 0;
+  double view_min_gain = 0.01;
   Status Validate() const;
 };
 
@@ -113,7 +121,12 @@ std::vector<Motive> GenerateLearningMotives(const AgentBeliefs& b, const Motivat
 std::vector<Motive> GenerateExplorationMotives(const AgentBeliefs& b, const MotivationOptions& o);
 /// Non-situated tutor-assisted learning: once the scene is explored, ask for the weakest model.
 std::vector<Motive> GenerateNonSituatedMotives(const AgentBeliefs& b, const MotivationOptions& o);
-/// All generators, in Table 1 order.
+/// Completing type models (extrospection, like situated learning): one per visible object whose
+/// type model reports a gap worth a view, gain = the expected completeness gain of the best
+/// reachable view (TypeModelReport::best_expected_gain). The key names the number of views, so a
+/// learned view completes the motive and the next gap is a new one.
+std::vector<Motive> GenerateTypeModelMotives(const AgentBeliefs& b, const MotivationOptions& o);
+/// All generators, in Table 1 order (type-model completion after situated learning).
 std::vector<Motive> GenerateMotives(const AgentBeliefs& b, const MotivationOptions& o);
 
 /// Goal management with the attention filter.

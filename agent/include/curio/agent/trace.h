@@ -6,6 +6,7 @@
 //    "args":{"object":"o1","concept":"colour"},"outcome":"succeeded","motive":"learn:o1:colour",
 //    "utterance":"What colour is this object?"}
 //   {"t":14.000,"kind":"tutor","line":4,"text":"It is red."}
+// learnView records add "completeness_before" / "completeness_after" (4 decimals) to args.
 // Keys are written in a fixed order and times with millisecond precision, so one run gives one
 // byte sequence. The Table 5 checker reads only the robot records' time, action, args and
 // outcome (and never the mechanism, which is the agent's opinion of itself).
@@ -34,6 +35,9 @@ struct TraceRecord {
   std::string outcome;  // "succeeded" | "failed" | "not_reported"
   std::string motive;
   std::string utterance;
+  // learnView: the type model's completeness before / after the view (< 0: not reported)
+  double completeness_before = -1.0;
+  double completeness_after = -1.0;
   // tutor
   std::int64_t line = 0;
   std::string text;
