@@ -9,6 +9,7 @@ add_library(curio_session
   src/render.cc
   src/texture.cc
   src/type_study.cc
+  src/type_world.cc
   src/writer.cc
   src/validate.cc
   src/tutor.cc

@@ -209,6 +209,11 @@ double CompletenessWithView(const CompletenessOptions& o, const ObjectModel& mod
   return Completeness(o, vs, dirs, SphereDirections(o.sphere_samples));
 }
 
+double PredictedDetection(const ObjectModel& model, const Eigen::Vector3d& direction) {
+  const Logistic& vs = model.calibrated ? model.view_success : kPriorViewSuccess;
+  return DetectionAt(vs, ViewDirections(model), direction.normalized());
+}
+
 Result<CompletenessReport> AssessCompleteness(const CompletenessOptions& o, const ObjectModel& model) {
   CURIO_RETURN_IF_ERROR(o.Validate());
   const Logistic& vs = model.calibrated ? model.view_success : kPriorViewSuccess;

@@ -7,3 +7,9 @@ if(CURIO_HAVE_ROSBAG)
   curio_add_test(NAME session_import_rosbag_test SOURCES import_rosbag_test.cc
     LIBS curio::session fmt::fmt)
 endif()
+# The closed loop with view-based type models (issue 11) needs the agent with its kde models and
+# the dialogue interpreter.
+if(TARGET curio_dialogue)
+  curio_add_test(NAME session_type_world_test SOURCES type_world_test.cc
+    LIBS curio::session curio::agent LABELS integration)
+endif()

@@ -197,6 +197,9 @@ Result<CompletenessReport> AssessCompleteness(const CompletenessOptions& options
 /// p̂(o) of the model with an extra (future) view from `direction` (model frame).
 double CompletenessWithView(const CompletenessOptions& options, const ObjectModel& model,
                             const Eigen::Vector3d& direction);
+/// Predicted detection success p(o|θ) = 1 − Π_j (1 − p(o_j|θ)) from direction `direction`
+/// (model frame; normalised here).
+double PredictedDetection(const ObjectModel& model, const Eigen::Vector3d& direction);
 
 /// Renders coloured points with a z-buffer into an organized cloud as a depth camera at
 /// camera_T_points would see them. Each point is splatted as a square of about
