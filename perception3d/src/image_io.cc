@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -65,10 +66,36 @@ Result<std::pair<std::uint64_t, std::uint64_t>> DeclaredSize(const std::string& 
   if (!png && !tiff_le && !tiff_be && !jpeg)
     return InvalidData("cannot decode image (not a PNG/TIFF/JPEG file, or corrupt)", At(path));
   if (png) return std::pair<std::uint64_t, std::uint64_t>{Unsigned(head + 16, 4, true), Unsigned(head + 20, 4, true)};
-  if (jpeg) return std::pair<std::uint64_t, std::uint64_t>{0, 0};  // OpenCV's own limit applies.
+  in.clear();
+  if (jpeg) {
+    // The first SOFn segment's Y (height) and X (width) (ITU-T T.81 B.2.2). Markers are found
+    // as libjpeg's next_marker finds them (bytes before a 0xFF and 0xFF fill bytes skipped), and
+    // segments skipped by their lengths. OpenCV allows 2^30 pixels: a 645-byte file declaring
+    // 30000 x 30000 made it allocate 2.7 GB (fuzz/regressions/perception3d_image/).
+    in.seekg(2);
+    for (;;) {
+      int c = in.get();
+      while (c != EOF && c != 0xFF) c = in.get();
+      while (c == 0xFF) c = in.get();
+      if (c == EOF || c == 0xD9 || c == 0xDA) break;  // end, EOI, or SOS before any SOFn
+      if (c == 0x00 || c == 0x01 || (c >= 0xD0 && c <= 0xD8)) continue;  // no length field
+      unsigned char segment[7] = {};
+      in.read(reinterpret_cast<char*>(segment), 7);
+      const std::streamoff read = in.gcount();
+      if (read < 2) break;
+      const bool sof = c >= 0xC0 && c <= 0xCF && c != 0xC4 && c != 0xC8 && c != 0xCC;
+      if (sof && read == 7)
+        return std::pair<std::uint64_t, std::uint64_t>{Unsigned(segment + 5, 2, true),
+                                                       Unsigned(segment + 3, 2, true)};
+      const auto length = static_cast<std::streamoff>(Unsigned(segment, 2, true));
+      if (length < 2) break;
+      in.clear();
+      in.seekg(length - read, std::ios::cur);
+    }
+    return std::pair<std::uint64_t, std::uint64_t>{0, 0};  // no SOFn: OpenCV refuses the file.
+  }
   // TIFF: the first IFD's ImageWidth (256) and ImageLength (257), SHORT or LONG.
   const bool be = tiff_be;
-  in.clear();
   in.seekg(Unsigned(head + 4, 4, be));
   unsigned char count_bytes[2] = {};
   in.read(reinterpret_cast<char*>(count_bytes), 2);
