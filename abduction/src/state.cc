@@ -604,15 +604,16 @@ double State::LowerBound() const {
   return std::max(lb, SavingsBound());
 }
 
-// A second admissible bound, by what the open goals can still save. Every final group pays at
-// least what its founder (first member) brings — gmin for a decided unexplained group, 0 for an
-// explained one, the cost of a later literal that is assumed, 0 for one explained — minus what
-// each later member saves by joining: at most M_q − c for a literal of cost c joining a group
-// of predicate q (a group's pay never exceeds M_q, the dearest decided group or literal still to
-// come of q), at most M_q when it joins and backchains. Summing per literal, the least
-// contribution of each open goal is a min over its fates in which a backchain adds the least
-// contributions of the antecedents, so a goal that could explain one of several rules counts
-// only one of them (the bound above lets every group be lowered at once).
+// A second admissible bound, by what the open goals can still save on the decided groups. Every
+// final group pays at least a sum of contributions, one per member: a decided unexplained group
+// brings gmin and each later member that joins it at least -(gmin - c)+ (c its cost; -gmin when
+// it joins and backchains); a group made only of later literals brings +c from its cheapest
+// member when unexplained, 0 from every other member (and from all when explained). So each open
+// goal contributes at least the min over its fates (assumed: +c; a member of a later group: 0;
+// joining a decided group: -(M_q - c)+ with M_q the dearest decided unexplained group of its
+// predicate; backchained: the sum over one rule's antecedents, minus M_q when it joins), and a
+// goal that could be explained by one of several rules counts only one of them (the bound above
+// lets every decided group be lowered at once).
 double State::SavingsBound() const {
   const std::size_t pc = U(c_.PredCount());
   const double inf = std::numeric_limits<double>::infinity();
@@ -627,11 +628,11 @@ double State::SavingsBound() const {
     lb += r.gmin;
     scratch_save_max_[U(r.pred)] = std::max(scratch_save_max_[U(r.pred)], r.gmin);
   }
-  // Pass 1: every literal the open goals could create (M_q and whether q can be joined).
+  // Pass 1: how many literals of each predicate the open goals could create (whether a literal
+  // can be a member of a group it does not found).
   int budget = kSavingsNodes;
   auto enumerate = [&](auto& self, int q, double c, int rest, Mode mode, const Goal* g) -> bool {
     if (--budget < 0) return false;
-    scratch_save_max_[U(q)] = std::max(scratch_save_max_[U(q)], c);
     ++scratch_save_count_[U(q)];
     if (mode != Mode::kAssume || rest < 1) return true;
     for (int ri : c_.rules_by_pred[U(q)]) {
@@ -654,10 +655,11 @@ double State::SavingsBound() const {
   auto contribution = [&](auto& self, int q, double c, int rest, Mode mode, const Goal* g) -> double {
     const bool facts = !c_.facts_by_pred[U(q)].empty();
     if (mode == Mode::kProve) return 0.0;
-    const bool joinable = scratch_save_count_[U(q)] >= 2;
     const double m = scratch_save_max_[U(q)];
+    const bool decided = m > -inf;  // a decided unexplained group of q
     double best = facts ? 0.0 : c;  // proved, or assumed / left open
-    if (joinable) best = std::min(best, -std::max(0.0, m - c));
+    if (scratch_save_count_[U(q)] >= 2) best = std::min(best, 0.0);
+    if (decided) best = std::min(best, -std::max(0.0, m - c));
     if (mode == Mode::kAssume && rest >= 1) {
       double b = inf;
       for (int ri : c_.rules_by_pred[U(q)]) {
@@ -672,7 +674,7 @@ double State::SavingsBound() const {
         }
         b = std::min(b, sum);
       }
-      if (b < inf) best = std::min(best, joinable ? b - m : b);
+      if (b < inf) best = std::min(best, decided ? b - m : b);
     }
     return best;
   };
