@@ -298,6 +298,7 @@ class State {
     int first_rule, n_rules;
   };
   mutable std::vector<DualClass> scratch_classes_;
+  mutable std::vector<double> scratch_slack0_;
   mutable std::vector<int> scratch_rule_classes_;
   mutable std::vector<DualRule> scratch_rules_;
   mutable std::vector<DualClient> scratch_dual_;

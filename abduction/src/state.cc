@@ -217,7 +217,20 @@ bool State::Init() {
     g.cost = c_.obs_cost[i];
     goals_.push_back(g);
   }
-  for (int i = static_cast<int>(goals_.size()) - 1; i >= 0; --i) agenda_.push_back(i);
+  // Observations with more rules that fit them are decided first (ties: input order). Measured
+  // on the plan-recognition sets: the relation observations, which tie an event to an entity and
+  // have the most explanations, fix most of the factoring when decided early; deciding them last
+  // left 10-15x more partial proofs under the bound on the hardest variable-entity problems. The
+  // order also feeds the dual ascent of ClientsBound (clients in agenda order).
+  std::vector<int> order(goals_.size());
+  std::vector<int> fits(goals_.size(), 0);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    order[i] = static_cast<int>(i);
+    for (int ri : c_.rules_by_pred[U(goals_[i].pred)])
+      fits[i] += HeadFits(goals_[i], c_.rules[U(ri)].head) ? 1 : 0;
+  }
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fits[U(a)] > fits[U(b)]; });
+  for (auto it = order.rbegin(); it != order.rend(); ++it) agenda_.push_back(*it);
   return NeqHolds() && ExclusionsHold();
 }
 
@@ -1011,8 +1024,7 @@ double State::ClientsBound(const std::vector<int>& clients) const {
               [&](int a, int b) { return scratch_users_[U(a)] < scratch_users_[U(b)]; });
   // Dual ascent over clients [begin, end): a few fair rounds (each client raises by at most a
   // quarter of its cap), then a last round in which every client takes what is left.
-  auto ascend = [&](std::size_t begin, std::size_t end) {
-    constexpr int kRounds = 4;
+  auto ascend = [&](std::size_t begin, std::size_t end, int kRounds) {
     for (int round = 0; round <= kRounds; ++round) {
       for (std::size_t ci = begin; ci < end; ++ci) {
         DualClient& cl = scratch_dual_[ci];
@@ -1046,14 +1058,26 @@ double State::ClientsBound(const std::vector<int>& clients) const {
       }
     }
   };
-  ascend(n_goal_clients, scratch_dual_.size());
-  for (std::size_t ci = n_goal_clients; ci < scratch_dual_.size(); ++ci)
-    scratch_classes_[U(~scratch_dual_[ci].goal)].slack = scratch_dual_[ci].v;
-  ascend(0, n_single);
-  ascend(n_single, n_goal_clients);
-  double total = 0.0;
-  for (std::size_t ci = 0; ci < n_goal_clients; ++ci) total += scratch_dual_[ci].v;
-  return total;
+  // Every dual feasible solution is a bound, so the ascent runs with a few fair rounds and with
+  // one greedy round (neither dominates: measured on the plan-recognition set) and the larger
+  // total is kept.
+  scratch_slack0_.resize(scratch_classes_.size());
+  for (std::size_t k = 0; k < scratch_classes_.size(); ++k) scratch_slack0_[k] = scratch_classes_[k].slack;
+  double best = 0.0;
+  for (const int rounds : {4, 1}) {
+    for (std::size_t k = 0; k < scratch_classes_.size(); ++k) scratch_classes_[k].slack = scratch_slack0_[k];
+    for (DualRule& dr : scratch_rules_) dr.cov = 0.0;
+    for (DualClient& cl : scratch_dual_) cl.v = 0.0;
+    ascend(n_goal_clients, scratch_dual_.size(), rounds);
+    for (std::size_t ci = n_goal_clients; ci < scratch_dual_.size(); ++ci)
+      scratch_classes_[U(~scratch_dual_[ci].goal)].slack = scratch_dual_[ci].v;
+    ascend(0, n_single, rounds);
+    ascend(n_single, n_goal_clients, rounds);
+    double total = 0.0;
+    for (std::size_t ci = 0; ci < n_goal_clients; ++ci) total += scratch_dual_[ci].v;
+    best = std::max(best, total);
+  }
+  return best;
 }
 
 bool State::GroundEquals(int cell, const CTerm& t) const {
