@@ -141,6 +141,7 @@ Status Run(Context& ctx, AbduceArgs& a) {
                      {"nodes_expanded", s.nodes_expanded},
                      {"nodes_generated", s.nodes_generated},
                      {"nodes_pruned", s.nodes_pruned},
+                     {"nodes_transposed", s.nodes_transposed},
                      {"seconds", s.seconds},
                      {"message", s.message}};
     if (a.ilp) {  // cross-check with the ILP back-end (GLPK)
