@@ -5,7 +5,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <numbers>
 
 #include "curio/core/file.h"
 
@@ -17,6 +19,57 @@ Eigen::VectorXd ToEigen(const std::vector<double>& x) {
   return v;
 }
 }  // namespace
+
+Status FeatureSpace::Validate() const {
+  if (hue < -1) return InvalidArgument(fmt::format("FeatureSpace::hue = {}; must be >= -1", hue));
+  for (std::size_t i = 0; i < unit.size(); ++i)
+    if (!(unit[i] > 0.0) || !std::isfinite(unit[i]))
+      return InvalidArgument(fmt::format("FeatureSpace::unit[{}] = {:g}; must be > 0", i, unit[i]));
+  return Status::Ok();
+}
+
+Result<std::vector<double>> FeatureSpace::Map(const std::vector<double>& x) const {
+  CURIO_RETURN_IF_ERROR(Validate());
+  const std::size_t need =
+      std::max(unit.size(), hue >= 0 ? static_cast<std::size_t>(hue) + 2 : std::size_t{0});
+  if (x.size() < need)
+    return InvalidArgument(
+        fmt::format("feature vector of dimension {}; the feature space needs >= {}", x.size(), need));
+  std::vector<double> y = x;
+  if (hue >= 0) {
+    const auto h = static_cast<std::size_t>(hue);
+    const double angle = 2.0 * std::numbers::pi * x[h], sat = x[h + 1];
+    y[h] = sat * std::cos(angle);
+    y[h + 1] = sat * std::sin(angle);
+  }
+  for (std::size_t i = 0; i < unit.size(); ++i) y[i] /= unit[i];
+  return y;
+}
+
+std::map<std::string, FeatureSpace> PerceptFeatureSpaces() {
+  const std::vector<double> colour = {0.1, 0.1, 0.1};
+  const std::vector<double> shape = {0.05, 0.05, 0.05, 0.5};
+  std::vector<double> type = colour;
+  type.insert(type.end(), shape.begin(), shape.end());
+  return {{"colour", FeatureSpace{0, colour}},
+          {"shape", FeatureSpace{-1, shape}},
+          {"type", FeatureSpace{0, type}}};
+}
+
+kde::ConceptLearnerOptions PerceptLearnerOptions() {
+  kde::ConceptLearnerOptions o;
+  o.kde.null_regularizer = 0.2;
+  return o;
+}
+
+Result<std::vector<double>> KdeModels::Space(const std::string& c,
+                                             const std::vector<double>& x) const {
+  auto it = spaces_.find(c);
+  if (it == spaces_.end()) return x;
+  auto y = it->second.Map(x);
+  if (!y.ok()) return y.error().WithContext("concept " + c);
+  return y;
+}
 
 Result<kde::ConceptLearner*> KdeModels::Get(const std::string& c, std::size_t dim) {
   auto it = learners_.find(c);
@@ -31,7 +84,8 @@ Result<kde::ConceptLearner*> KdeModels::Get(const std::string& c, std::size_t di
   return &it->second;
 }
 
-Result<Recognition> KdeModels::Recognise(const std::string& c, const std::vector<double>& x) {
+Result<Recognition> KdeModels::Recognise(const std::string& c, const std::vector<double>& raw) {
+  CURIO_ASSIGN_OR_RETURN(const std::vector<double> x, Space(c, raw));
   Recognition r;
   auto it = learners_.find(c);
   if (it == learners_.end() || it->second.values().empty()) {
@@ -63,15 +117,17 @@ Result<Recognition> KdeModels::Recognise(const std::string& c, const std::vector
 }
 
 Status KdeModels::Learn(const std::string& c,
-                        const std::vector<double>& x,
+                        const std::vector<double>& raw,
                         const std::string& value) {
+  CURIO_ASSIGN_OR_RETURN(const std::vector<double> x, Space(c, raw));
   CURIO_ASSIGN_OR_RETURN(kde::ConceptLearner * l, Get(c, x.size()));
   return l->Learn(ToEigen(x), value);
 }
 
 Status KdeModels::Unlearn(const std::string& c,
-                          const std::vector<double>& x,
+                          const std::vector<double>& raw,
                           const std::string& value) {
+  CURIO_ASSIGN_OR_RETURN(const std::vector<double> x, Space(c, raw));
   auto it = learners_.find(c);
   if (it == learners_.end()) return NotFound("no model for concept " + c);
   return it->second.Unlearn(ToEigen(x), value);

@@ -217,11 +217,20 @@ struct LearningOptions {
   double patience = 4.0;   // seconds the tutor waits for an idle robot before the next object
   double episode = 60.0;   // seconds at most per object
   double ask_uncertainty = 0.1;  // George's learner: ask above it, learn alone below 0.01
+  double min_gain = 0.0;         // learning motives only above this situated information gain
   std::string modes = "tutor_driven,tutor_assisted,autonomous";
   std::string concepts = "colour,shape,type";  // concepts the robot perceives and is taught
   std::string csv;
   std::string svg;
+  std::string out;  // optional folder for each run's and mode's trace.jsonl
+  // "percept": the learners see agent::PerceptFeatureSpaces() (chroma hue, feature units) with
+  // agent::PerceptLearnerOptions(); "raw": the percept's features and the learner's defaults
+  // (as `eval table5` and `curio run`).
+  std::string features = "percept";
   Status Validate() const {
+    if (features != "percept" && features != "raw")
+      return InvalidArgument(
+          fmt::format("--features = \"{}\"; must be \"percept\" or \"raw\"", features));
     if (runs < 1) return InvalidArgument(fmt::format("--runs = {}; must be >= 1", runs));
     if (objects < 1) return InvalidArgument(fmt::format("--objects = {}; must be >= 1", objects));
     if (heldout_views < 1)
@@ -234,6 +243,8 @@ struct LearningOptions {
     if (!(ask_uncertainty >= 0.0 && ask_uncertainty <= 1.0))
       return InvalidArgument(
           fmt::format("--ask-uncertainty = {:g}; must be in [0, 1]", ask_uncertainty));
+    if (!(min_gain >= 0.0) || !std::isfinite(min_gain))
+      return InvalidArgument(fmt::format("--min-gain = {:g}; must be >= 0", min_gain));
     if (!(patience > 0.0 && patience < episode))
       return InvalidArgument(fmt::format(
           "--patience = {:g}, --episode = {:g}; need 0 < patience < episode", patience, episode));
@@ -494,7 +505,8 @@ Result<agent::CurveRun> RunCurve(agent::TeachingMode mode,
                                  const std::vector<std::string>& concepts,
                                  std::uint64_t seed,
                                  Context& ctx,
-                                 json::OrderedJson* stats) {
+                                 json::OrderedJson* stats,
+                                 std::string* trace_text) {
   agent::CurveRun curve;
   curve.mode = mode;
   curve.run = run;
@@ -504,10 +516,17 @@ Result<agent::CurveRun> RunCurve(agent::TeachingMode mode,
   aopt.views.clear();  // one object at a time, in view: nothing to explore
   aopt.ask_questions = mode != agent::TeachingMode::kAutonomous;
   aopt.motivation.ask_uncertainty = opt.ask_uncertainty;
+  aopt.motivation.learn_min_gain = opt.min_gain;
   StreamWorld world(stream, mode, opt.bootstrap, opt, concepts, seed);
+  const bool percept = opt.features == "percept";
   CURIO_ASSIGN_OR_RETURN(
       agent::Agent a,
-      agent::Agent::Create(aopt, std::make_unique<agent::KdeModels>(), std::move(interpreter)));
+      agent::Agent::Create(aopt,
+                           percept ? std::make_unique<agent::KdeModels>(
+                                         agent::PerceptLearnerOptions(),
+                                         agent::PerceptFeatureSpaces())
+                                   : std::make_unique<agent::KdeModels>(),
+                           std::move(interpreter)));
   auto measure = [&]() -> Status {
     agent::CurvePoint p;
     p.objects = static_cast<int>(curve.points.size());
@@ -518,9 +537,12 @@ Result<agent::CurveRun> RunCurve(agent::TeachingMode mode,
     return Status::Ok();
   };
   CURIO_RETURN_IF_ERROR(measure());
+  agent::TraceSink sink;
+  if (trace_text != nullptr)
+    sink = [trace_text](const agent::TraceRecord& r) { *trace_text += agent::TraceLine(r) + "\n"; };
   while (!world.Finished()) {
     if (ctx.interrupted()) return Cancelled("interrupted");
-    Status s = a.Step(world, nullptr, nullptr);
+    Status s = a.Step(world, sink, nullptr);
     if (!s.ok() && !(s.code() == StatusCode::kFailedPrecondition && world.Finished())) return s;
     while (static_cast<int>(curve.points.size()) <= world.completed()) CURIO_RETURN_IF_ERROR(measure());
   }
@@ -555,8 +577,17 @@ Status RunLearning(Context& ctx, const LearningOptions& opt) {
     const std::uint64_t run_seed = rng.Next();
     for (agent::TeachingMode mode : modes) {
       json::OrderedJson stats;
-      CURIO_ASSIGN_OR_RETURN(agent::CurveRun c,
-                             RunCurve(mode, run, stream, heldout, opt, concepts, run_seed, ctx, &stats));
+      std::string trace_text;
+      CURIO_ASSIGN_OR_RETURN(
+          agent::CurveRun c,
+          RunCurve(mode, run, stream, heldout, opt, concepts, run_seed, ctx, &stats,
+                   opt.out.empty() ? nullptr : &trace_text));
+      if (!opt.out.empty()) {
+        const std::string dir =
+            fmt::format("{}/run_{:03d}/{}", opt.out, run, agent::TeachingModeName(mode));
+        CURIO_RETURN_IF_ERROR(EnsureDirectory(dir));
+        CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/trace.jsonl", trace_text));
+      }
       const agent::CurvePoint& last = c.points.back();
       runs.push_back({{"run", run},
                       {"mode", agent::TeachingModeName(mode)},
@@ -654,8 +685,13 @@ void Register_eval(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(l, "--episode", lo.episode, "seconds at most per object");
   registry.Bind(l, "--ask-uncertainty", lo.ask_uncertainty,
                 "ask only above this normalised uncertainty (George 0.1; 0: learn every concept)");
+  registry.Bind(l, "--min-gain", lo.min_gain,
+                "raise a learning motive only above this expected information gain of a label");
   registry.Bind(l, "--csv", lo.csv, "write the curves (median and mean per point) as CSV");
   registry.Bind(l, "--svg", lo.svg, "write the plot of accuracy versus utterances as SVG");
+  registry.Bind(l, "--features", lo.features,
+                "learners: percept (chroma hue, feature units, George's regulariser) or raw");
+  registry.Bind(l, "--out", lo.out, "folder for each run's and mode's trace.jsonl");
 }
 
 }  // namespace curio::cli

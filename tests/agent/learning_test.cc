@@ -3,6 +3,11 @@
 // values.
 #include "curio/agent/learning.h"
 
+#include <cmath>
+#include <numbers>
+
+#include "curio/agent/kde_models.h"
+
 #include <gtest/gtest.h>
 
 namespace curio::agent {
@@ -62,6 +67,44 @@ TEST(agent_Learning, AccuracyRefusesBadHeldOutSets) {
   EXPECT_NE(r.error().message().find("held-out view 0: no features for concept \"shape\""),
             std::string::npos)
       << r.error();
+}
+
+// The chroma mapping (s cos 2πh, s sin 2πh): the two sides of hue 0 are neighbours, a grey's hue
+// does not matter, and units divide afterwards.
+TEST(agent_Learning, FeatureSpaceChromaJoinsRedHuesAcrossZero) {
+  const FeatureSpace space{0, {0.1, 0.1, 0.1}};
+  auto a = space.Map({0.99, 0.8, 0.5}), b = space.Map({0.01, 0.8, 0.5});
+  auto orange = space.Map({0.08, 0.8, 0.5});
+  ASSERT_TRUE(a.ok() && b.ok() && orange.ok());
+  auto dist = [](const std::vector<double>& x, const std::vector<double>& y) {
+    double d = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i) d += (x[i] - y[i]) * (x[i] - y[i]);
+    return std::sqrt(d);
+  };
+  // The chord of 0.02 turns at radius 0.8 is 2 (0.8) sin(0.02 π); in units of 0.1: 16 sin(0.02 π).
+  EXPECT_NEAR(dist(*a, *b), 16.0 * std::sin(0.02 * std::numbers::pi), 1e-9);
+  EXPECT_LT(dist(*a, *b), dist(*b, *orange));
+  EXPECT_NEAR((*a)[2], 5.0, 1e-12);  // lightness / 0.1
+  auto grey1 = space.Map({0.3, 0.0, 0.9}), grey2 = space.Map({0.7, 0.0, 0.9});
+  ASSERT_TRUE(grey1.ok() && grey2.ok());
+  EXPECT_NEAR(dist(*grey1, *grey2), 0.0, 1e-12);
+}
+
+TEST(agent_Learning, FeatureSpaceRefusesBadSpacesAndShortVectors) {
+  EXPECT_FALSE((FeatureSpace{-2, {}}).Validate().ok());
+  const Status s = FeatureSpace{-1, {1.0, 0.0}}.Validate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("FeatureSpace::unit[1] = 0; must be > 0"), std::string::npos) << s;
+  auto r = FeatureSpace{1, {}}.Map({0.5, 0.5});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message().find("dimension 2; the feature space needs >= 3"),
+            std::string::npos)
+      << r.error();
+  // Through KdeModels: the concept is named.
+  KdeModels models({}, PerceptFeatureSpaces());
+  const Status learn = models.Learn("shape", {0.1, 0.05}, "compact");
+  ASSERT_FALSE(learn.ok());
+  EXPECT_NE(learn.message().find("concept shape"), std::string::npos) << learn;
 }
 
 TEST(agent_Learning, WordCount) {

@@ -185,6 +185,40 @@ TEST(CurioEvalLearning, BadOptionsAreUsageErrors) {
   EXPECT_EQ(RunCurio({"eval", "learning", "--modes", "tutor_driven,nonsense"}, dir + "/m.txt"), 64);
   EXPECT_EQ(RunCurio({"eval", "learning", "--objects", "0"}, dir + "/o.txt"), 64);
   EXPECT_EQ(RunCurio({"eval", "learning", "--concepts", "size"}, dir + "/c.txt"), 64);
+  EXPECT_EQ(RunCurio({"eval", "learning", "--features", "hsv"}, dir + "/f.txt"), 64);
+  EXPECT_EQ(RunCurio({"eval", "learning", "--min-gain", "-1"}, dir + "/g.txt"), 64);
+}
+
+// --out writes one trace per run and mode; the tutor-driven one holds the tutor's three labels per
+// object and the robot's updates with them, the tutor-assisted one the robot's questions.
+TEST(CurioEvalLearning, OutWritesTracesPerRunAndMode) {
+  const std::string dir = CaseDir();
+  ASSERT_EQ(RunCurio({"eval", "learning", "--runs", "1", "--objects", "2", "--heldout-views", "1",
+                      "--seed", "5", "--modes", "tutor_driven,tutor_assisted", "--out",
+                      dir + "/runs"},
+                     dir + "/out.txt"),
+            0)
+      << Content(dir + "/out.txt");
+  for (const char* mode : {"tutor_driven", "tutor_assisted"}) {
+    std::istringstream in(Content(dir + "/runs/run_000/" + std::string(mode) + "/trace.jsonl"));
+    int tutor = 0, updates = 0, questions = 0;
+    for (std::string line; std::getline(in, line);) {
+      const auto r = curio::json::Json::parse(line, nullptr, false);
+      ASSERT_FALSE(r.is_discarded()) << mode << ": " << line;
+      if (r["kind"] == "tutor") ++tutor;
+      if (r["kind"] != "robot") continue;
+      if (r["action"] == "update") ++updates;
+      if (r["action"] == "askThisOpen" || r["action"] == "askThisPolar") ++questions;
+    }
+    if (std::string(mode) == "tutor_driven") {
+      EXPECT_EQ(tutor, 6) << mode;
+      EXPECT_EQ(updates, 6) << mode;
+      EXPECT_EQ(questions, 0) << mode;
+    } else {
+      EXPECT_GE(questions, 3) << mode;  // the first object is new in every concept
+      EXPECT_EQ(tutor, questions) << mode;
+    }
+  }
 }
 
 }  // namespace
