@@ -119,7 +119,8 @@ Status CompletenessOptions::Validate() const {
   return Status::Ok();
 }
 
-Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model) {
+Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model,
+                      const std::vector<const ObjectModel*>& others) {
   CURIO_RETURN_IF_ERROR(o.Validate());
   if (model.views.empty()) return InvalidData(fmt::format("model '{}' has no views", model.label));
   std::vector<Eigen::Vector3f> surface;
@@ -170,6 +171,30 @@ Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model) {
         view_ok.push_back(success ? 1 : 0);
         confidence.push_back(c);
         detect_ok.push_back(success ? 1 : 0);
+      }
+    }
+    // Negatives for p(o|c): each other object's surface, centred where this one stands, seen
+    // from this view's camera under two out-of-plane turns of the other object.
+    for (const ObjectModel* other : others) {
+      if (other == nullptr || other == &model || other->views.empty()) continue;
+      std::vector<Eigen::Vector3f> pts;
+      std::vector<Rgb8> cols;
+      for (const auto& v : other->views) {
+        pts.insert(pts.end(), v.surface.begin(), v.surface.end());
+        cols.insert(cols.end(), v.surface_colors.begin(), v.surface_colors.end());
+      }
+      for (double deg : {0.0, 40.0}) {
+        Eigen::Isometry3d rot = Eigen::Isometry3d::Identity();
+        rot.linear() = Eigen::AngleAxisd(deg * std::numbers::pi / 180.0, e1).toRotationMatrix();
+        OrganizedCloud rendered = RenderPoints(pts, cols, camera_T_model * rot, model.intrinsics, w,
+                                               h, o.surface_leaf_m);
+        ObjectObservation obs{&rendered, {}, model.intrinsics};
+        auto feats =
+            internal::ExtractFeatures(o, obs, o.shot_scene_keypoint_m, /*keep_surface=*/false);
+        if (!feats.ok()) continue;
+        Detection det = internal::DetectOne(o, model, *feats);
+        confidence.push_back(det.confidence);
+        detect_ok.push_back(0);
       }
     }
     // Negatives for p(o|c): random-texture clutter where the object is absent.

@@ -101,6 +101,21 @@ OrganizedCloud RenderBox(const TexturedBox& box, double az, double el) {
   return RenderPoints(box.points, box.colors, CameraTWorld(az, el), Kinect(), 640, 480);
 }
 
+// Random colour noise 0.7 m in front of the camera (a slab 30 x 30 x 6 cm): no object in it.
+OrganizedCloud Clutter(std::uint64_t seed) {
+  Rng rng(seed);
+  std::vector<Eigen::Vector3f> pts;
+  std::vector<Rgb8> cols;
+  for (int i = 0; i < 40000; ++i) {
+    pts.emplace_back(static_cast<float>(rng.Uniform(-0.15, 0.15)), static_cast<float>(rng.Uniform(-0.15, 0.15)),
+                     static_cast<float>(0.7 + rng.Uniform(-0.03, 0.03)));
+    cols.push_back(Rgb8{static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256})),
+                        static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256})),
+                        static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256}))});
+  }
+  return RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), Kinect(), 640, 480);
+}
+
 ObjectModelOptions FastOptions() {
   ObjectModelOptions o;
   o.ransac_iterations = 2000;
@@ -228,17 +243,7 @@ TEST_F(ObjectModelSynthetic, RecognisesLearnedObjectWithCorrectPoseAndRejectsClu
   EXPECT_LT((d.camera_T_model.translation() - truth.translation()).norm(), 0.01);
 
   // A scene of random colour noise at the same distance holds no box.
-  Rng rng(3);
-  std::vector<Eigen::Vector3f> pts;
-  std::vector<Rgb8> cols;
-  for (int i = 0; i < 40000; ++i) {
-    pts.emplace_back(static_cast<float>(rng.Uniform(-0.15, 0.15)), static_cast<float>(rng.Uniform(-0.15, 0.15)),
-                     static_cast<float>(0.7 + rng.Uniform(-0.03, 0.03)));
-    cols.push_back(Rgb8{static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256})),
-                        static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256})),
-                        static_cast<std::uint8_t>(rng.UniformInt(std::uint64_t{256}))});
-  }
-  OrganizedCloud clutter = RenderPoints(pts, cols, Eigen::Isometry3d::Identity(), Kinect(), 640, 480);
+  OrganizedCloud clutter = Clutter(3);
   auto none = Recognise(o, {&model}, ObjectObservation{&clutter, {}, Kinect()});
   ASSERT_TRUE(none.ok()) << none.error();
   EXPECT_FALSE(none->detections.front().found) << "inliers " << none->detections.front().inliers;
@@ -312,6 +317,55 @@ TEST_F(ObjectModelSynthetic, CalibrationLearnsFallingViewSuccessAndRisingConfide
   EXPECT_LT(model.view_success(std::cos(80.0 * std::numbers::pi / 180)), model.view_success(1.0));
   // p(o|c) increases with the confidence.
   EXPECT_GT(model.confidence_calibration.a, 0.0);
+}
+
+// p(o|c) fitted on virtual renders of the model must carry over to observations it never saw:
+// real views of the box from directions between the calibration's rotations are likely matches,
+// another textured box and colour clutter are not, and p(o|c) never falls as c rises.
+TEST_F(ObjectModelSynthetic, CalibratedConfidenceMapsHeldOutViewsSensibly) {
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  for (double az : {0.0, 45.0}) {
+    OrganizedCloud view = RenderBox(*box_, az, 30);
+    ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok()) << az;
+  }
+  // Another known object (a box of the same size with another print) is what must not match.
+  const TexturedBox known = MakeBox(5);
+  ObjectModel other;
+  other.label = "other box";
+  OrganizedCloud other_view = RenderPoints(known.points, known.colors, CameraTWorld(0, 30), Kinect(), 640, 480);
+  ASSERT_TRUE(AddView(o, ObjectObservation{&other_view, {}, Kinect()}, other).ok());
+  ASSERT_TRUE(CalibrateModel(o, model, {&other}).ok());
+  ASSERT_GT(model.confidence_calibration.a, 0.0);  // monotone: a > 0
+  std::cout << "p(o|c) = sigmoid(" << model.confidence_calibration.a << " c + " << model.confidence_calibration.b << ")\n";
+  double previous = -1.0;
+  for (double c = 0.0; c <= 1.0 + 1e-12; c += 0.05) {
+    const double p = model.confidence_calibration(c);
+    EXPECT_GE(p, previous) << "c = " << c;
+    EXPECT_TRUE(p >= 0.0 && p <= 1.0);
+    previous = p;
+  }
+  // Held-out positives: the box from azimuths and elevations not used anywhere above.
+  for (const auto& [az, el] : {std::pair{20.0, 35.0}, std::pair{-15.0, 25.0}, std::pair{60.0, 40.0}}) {
+    OrganizedCloud test = RenderBox(*box_, az, el);
+    auto r = Recognise(o, {&model}, ObjectObservation{&test, {}, Kinect()});
+    ASSERT_TRUE(r.ok()) << r.error();
+    const Detection& d = r->detections.front();
+    EXPECT_TRUE(d.found) << az << "," << el;
+    EXPECT_GT(d.probability, 0.5) << az << "," << el << ": c = " << d.confidence;
+    EXPECT_DOUBLE_EQ(d.probability, model.confidence_calibration(d.confidence));
+  }
+  // Held-out negatives: a box of another size and print, never seen, and clutter with another seed than
+  // calibration's.
+  const TexturedBox unseen = MakeBox(99, 0.12, 0.05, 0.16);
+  OrganizedCloud impostor = RenderPoints(unseen.points, unseen.colors, CameraTWorld(0, 30), Kinect(), 640, 480);
+  OrganizedCloud clutter = Clutter(11);
+  for (const OrganizedCloud* neg : {&impostor, &clutter}) {
+    auto r = Recognise(o, {&model}, ObjectObservation{neg, {}, Kinect()});
+    ASSERT_TRUE(r.ok()) << r.error();
+    EXPECT_LT(r->detections.front().probability, 0.5) << "c = " << r->detections.front().confidence;
+  }
 }
 
 TEST_F(ObjectModelSynthetic, SaveLoadGivesIdenticalRecognition) {

@@ -188,8 +188,12 @@ struct CompletenessReport {
 };
 
 /// Learns p(o_j|θ) and p(o|c) from virtually rendered views of the model (each view's surface
-/// points rendered under out-of-plane rotations, then recognised against the model).
-Status CalibrateModel(const ObjectModelOptions& options, ObjectModel& model);
+/// points rendered under out-of-plane rotations, then recognised against the model). The renders
+/// that should not match are colour clutter and, when given, the `others` (other known objects'
+/// models) rendered where this object stands: p(o|c) is then the probability that it is this
+/// object rather than one of the others, which random clutter alone (c ≈ 0) cannot teach.
+Status CalibrateModel(const ObjectModelOptions& options, ObjectModel& model,
+                      const std::vector<const ObjectModel*>& others = {});
 
 /// Completeness p̂(o), the gaps on the view sphere, and the gain of the best next view.
 Result<CompletenessReport> AssessCompleteness(const CompletenessOptions& options,
