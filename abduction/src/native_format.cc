@@ -81,7 +81,14 @@ class Lexer {
           if (pos_ >= text_.size() || text_[pos_] == '\n')
             return InvalidData("unterminated quoted name (missing ')", {file_, t.line, t.column, {}});
           const char d = Advance();
-          if (d == '\'') break;
+          if (d == '\'') {
+            // '' inside a quoted name is one quote (Prolog's convention; WriteNative writes it).
+            if (pos_ < text_.size() && text_[pos_] == '\'') {
+              t.text += Advance();
+              continue;
+            }
+            break;
+          }
           t.text += d;
         }
         t.kind = Tok::kQuoted;
@@ -250,8 +257,8 @@ class Parser {
     const Token t = Next();
     switch (t.kind) {
       case Tok::kVar: return Term::Var(t.text);
-      case Tok::kNumber:
-      case Tok::kQuoted: return Term::Const(t.text);
+      case Tok::kNumber: return Term::Const(t.text);
+      case Tok::kQuoted:  // 'f$'(X): WriteNative quotes functors that are not plain names.
       case Tok::kName: {
         if (!Accept("(")) return Term::Const(t.text);
         std::vector<Term> args;
@@ -288,7 +295,8 @@ class Parser {
       return Error(start, fmt::format("expected a literal, got the variable {} (predicates start "
                                       "with a lower-case letter)",
                                       t.name));
-    if (start.kind == Tok::kNumber || start.kind == Tok::kQuoted)
+    // A quoted name is a predicate too (lisp predicates may hold any non-space bytes).
+    if (start.kind == Tok::kNumber)
       return Error(start, "expected a literal, got " + Describe(start));
     return Literal{t.name, std::move(t.args)};
   }
@@ -297,8 +305,8 @@ class Parser {
     Rule r;
     const Token start = Peek();
     r.where = Where(start);
-    // A rule name is a plain or a quoted name (WriteNative quotes names like "kb.lisp:3"); a quoted
-    // token never starts a literal, so `'...':` is always a name.
+    // A rule name is a plain or a quoted name (WriteNative quotes names like "kb.lisp:3"); a name
+    // followed by ':' is always the rule's name.
     if ((start.kind == Tok::kName || start.kind == Tok::kQuoted) && PeekAt(1).kind == Tok::kPunct &&
         PeekAt(1).text == ":") {
       r.name = Next().text;
@@ -371,9 +379,20 @@ bool IsNativeNumber(std::string_view s) { return text::ParseDouble(s).has_value(
                                                  std::isdigit(static_cast<unsigned char>(
                                                      s.back())); }
 
+std::string QuotedName(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
 std::string NativeName(const std::string& s) {
   if (IsPlainNativeName(s) || IsNativeNumber(s)) return s;
-  return "'" + s + "'";
+  return QuotedName(s);
+}
+
+// A predicate or functor: a number-like name is quoted too, since a number never starts a literal.
+std::string NativeFunctor(const std::string& s) {
+  return IsPlainNativeName(s) ? s : QuotedName(s);
 }
 
 // A variable as a native identifier ([A-Z_][A-Za-z0-9_]*): names that are not plain identifiers
@@ -404,7 +423,7 @@ std::string NativeTerm(const Term& t) {
       return NativeVariable(t.name);
     case Term::Kind::kConstant: return NativeName(t.name);
     case Term::Kind::kCompound: {
-      std::string s = NativeName(t.name) + "(";
+      std::string s = NativeFunctor(t.name) + "(";
       for (std::size_t i = 0; i < t.args.size(); ++i) s += (i ? ", " : "") + NativeTerm(t.args[i]);
       return s + ")";
     }
@@ -415,7 +434,7 @@ std::string NativeTerm(const Term& t) {
 std::string NativeLiteral(const Literal& l) {
   if (l.IsBuiltin() && l.args.size() == 2)
     return NativeTerm(l.args[0]) + " " + l.predicate + " " + NativeTerm(l.args[1]);
-  std::string s = NativeName(l.predicate);
+  std::string s = NativeFunctor(l.predicate);
   if (l.args.empty()) return s;
   s += "(";
   for (std::size_t i = 0; i < l.args.size(); ++i) s += (i ? ", " : "") + NativeTerm(l.args[i]);
