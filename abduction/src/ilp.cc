@@ -43,6 +43,9 @@ Status IlpOptions::Validate() const {
   if (max_literals < 1)
     return InvalidArgument(
         fmt::format("IlpOptions::max_literals = {}; must be >= 1", max_literals));
+  if (!(assertion_cost >= 0.0) || !std::isfinite(assertion_cost))
+    return InvalidArgument(
+        fmt::format("IlpOptions::assertion_cost = {}; must be >= 0", assertion_cost));
   return Status::Ok();
 }
 
@@ -239,10 +242,6 @@ class Model {
           return Unsupported(fmt::format("ILP back-end: rule \"{}\": compound terms are not "
                                          "supported",
                                          r.name));
-        if (a.mode == Mode::kAssert)
-          return Unsupported(fmt::format("ILP back-end: rule \"{}\": assert-mode antecedents "
-                                         "are not supported",
-                                         r.name));
       }
     }
     return Status::Ok();
@@ -315,8 +314,11 @@ class Model {
           ok = args[0] != args[1];
           if (ok && !DistinctConstants(args[0], args[1])) e.neq.emplace_back(args[0], args[1]);
         } else {
+          // The search's costs: fixed, else the hole cost of an assertion, else w * cost.
           antecedents.push_back({a.lit.pred, std::move(args),
-                                 a.fixed_cost ? *a.fixed_cost : a.weight * node.cost,
+                                 a.fixed_cost                ? *a.fixed_cost
+                                 : a.mode == Mode::kAssert ? o_.assertion_cost
+                                                             : a.weight * node.cost,
                                  node.depth + 1, a.mode});
         }
       }
@@ -539,6 +541,14 @@ class Model {
           const int a = nodes_[U(i)].args[k];
           const int b = nodes_[U(j)].args[k];
           if (a != b) AddRow({{u, 1.0}, {S(a, b), -1.0}}, -kInfinity, 0.0);
+        }
+        // An assertion joins only an explained or asserted group, an assumption never joins an
+        // assertion: a mixed pair unifies only when one of the two is explained.
+        if ((nodes_[U(i)].mode == Mode::kAssert) != (nodes_[U(j)].mode == Mode::kAssert)) {
+          std::vector<std::pair<int, double>> t{{u, 1.0}};
+          explained(i, -1.0, t);
+          explained(j, -1.0, t);
+          AddRow(std::move(t), -kInfinity, 0.0);
         }
         u_cols_.push_back({i, j, u});
         const int first = rank[U(i)] < rank[U(j)] ? i : j;

@@ -229,7 +229,8 @@ bool State::Init() {
     for (int ri : c_.rules_by_pred[U(goals_[i].pred)])
       fits[i] += HeadFits(goals_[i], c_.rules[U(ri)].head) ? 1 : 0;
   }
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return fits[U(a)] > fits[U(b)]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return fits[U(a)] > fits[U(b)]; });
   for (auto it = order.rbegin(); it != order.rend(); ++it) agenda_.push_back(*it);
   return NeqHolds() && ExclusionsHold();
 }
@@ -665,7 +666,8 @@ double State::SavingsBound() const {
     if (!enumerate(enumerate, g.pred, g.cost, c_.max_depth - g.depth, g.mode, &g)) return 0.0;
   }
   // Pass 2: the least contribution of each open goal.
-  auto contribution = [&](auto& self, int q, double c, int rest, Mode mode, const Goal* g) -> double {
+  auto contribution = [&](auto& self, int q, double c, int rest, Mode mode,
+                          const Goal* g) -> double {
     const bool facts = !c_.facts_by_pred[U(q)].empty();
     if (mode == Mode::kProve) return 0.0;
     const double m = scratch_save_max_[U(q)];
@@ -1062,10 +1064,12 @@ double State::ClientsBound(const std::vector<int>& clients) const {
   // one greedy round (neither dominates: measured on the plan-recognition set) and the larger
   // total is kept.
   scratch_slack0_.resize(scratch_classes_.size());
-  for (std::size_t k = 0; k < scratch_classes_.size(); ++k) scratch_slack0_[k] = scratch_classes_[k].slack;
+  for (std::size_t k = 0; k < scratch_classes_.size(); ++k)
+    scratch_slack0_[k] = scratch_classes_[k].slack;
   double best = 0.0;
   for (const int rounds : {4, 1}) {
-    for (std::size_t k = 0; k < scratch_classes_.size(); ++k) scratch_classes_[k].slack = scratch_slack0_[k];
+    for (std::size_t k = 0; k < scratch_classes_.size(); ++k)
+      scratch_classes_[k].slack = scratch_slack0_[k];
     for (DualRule& dr : scratch_rules_) dr.cov = 0.0;
     for (DualClient& cl : scratch_dual_) cl.v = 0.0;
     ascend(n_goal_clients, scratch_dual_.size(), rounds);
@@ -1201,7 +1205,9 @@ bool State::CanonicalKeysValid() const {
 namespace {
 // Binary key pieces (a key is compared and hashed, never printed).
 void KeyInt(std::string& out, int v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
-void KeyDouble(std::string& out, double v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); }
+void KeyDouble(std::string& out, double v) {
+  out.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
 }  // namespace
 
 void State::KeyTerm(int cell, bool name_new, std::string& out) const {

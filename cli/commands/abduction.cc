@@ -148,6 +148,7 @@ Status Run(Context& ctx, AbduceArgs& a) {
       ab::IlpOptions io;
       io.max_depth = a.options.max_depth;
       io.time_limit_s = a.options.time_limit_s;
+      io.assertion_cost = a.options.assertion_cost;
       CURIO_ASSIGN_OR_RETURN(ab::IlpResult ir, ab::SolveIlp(io, doc.kb, *p));
       const bool agree = !r.proofs.empty() ? std::abs(ir.cost - r.proofs[0].cost) < 1e-6
                                            : std::isinf(ir.cost);

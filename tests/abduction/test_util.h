@@ -76,8 +76,9 @@ inline std::string RandomKb(Rng& rng, int n_rules, int n_obs, bool asserts = tru
     kb += " -> " + lit(acyclic ? head : static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
   }
   if (rng.Uniform() < 0.3) kb += "fact q(a, b).\n";
-  if (!acyclic && rng.Uniform() < 0.25) kb += "xor " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ", " +
-                                  lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
+  if (!acyclic && rng.Uniform() < 0.25)
+    kb += "xor " + lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ", " +
+          lit(static_cast<int>(rng.UniformInt(0, 4)), false) + ".\n";
   for (int o = 0; o < n_obs; ++o)
     kb += "obs " + lit(static_cast<int>(rng.UniformInt(0, 4)), true) + " : " +
           std::to_string(static_cast<int>(rng.UniformInt(2, 12))) + ".\n";

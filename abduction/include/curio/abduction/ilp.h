@@ -22,6 +22,7 @@ struct IlpOptions {
   double time_limit_s = 60.0;  // GLPK time limit per solve (0 = none)
   int max_rounds = 200;        // cutting-plane rounds (lazy transitivity constraints)
   std::int64_t max_literals = 20'000;  // candidate literals before ResourceExhausted
+  double assertion_cost = 1.0;  // open assertion without a fixed cost, as AbductionOptions
   Status Validate() const;
 };
 
@@ -34,7 +35,8 @@ struct IlpResult {
   int constraints = 0;        // ILP rows, cuts included
   int cuts = 0;               // transitivity cuts added lazily
   int rounds = 0;             // solves
-  std::vector<Literal> assumed;  // the literals that pay (under the solution's equalities)
+  std::vector<Literal> assumed;  // the literals that pay (under the solution's equalities),
+                                 // open assertions included
   double seconds = 0.0;
 };
 
@@ -46,12 +48,16 @@ struct IlpResult {
 ///        fact; u_pq <= h_p, h_q, s_{x_i y_i} (unification needs equal arguments);
 ///        r_p >= h_p - e_p - sum_{q before p} u_pq - sum_{q after p} (u_pq and e_q)
 ///        (a factoring group pays its cheapest member, nothing when a member is explained);
-///        equalities of heads, facts and `=` as s >= b, `!=` as s <= 1 - b; xor exclusions
+///        an assert-mode literal (no backchaining; pays its hole cost unless proved) unifies
+///        with an assume-mode one only when one of the two is explained, u <= e_p + e_q
+///        (as in the search: assertions join explained or asserted groups, assumptions never
+///        join assertions); equalities of heads, facts and `=` as s >= b, `!=` as s <= 1 - b;
+///        xor exclusions
 ///        h_i + h_j + sum s <= 1 + K; and transitivity of s added lazily as path cuts
 ///        (cutting-plane inference, Inoue & Inui 2012).
 /// The semantics are curio's (docs/abduction.md), so the optimum equals Abduce's least cost.
-/// Errors: Unsupported (built without GLPK; assert-mode antecedents, negative facts, compound
-/// terms, head equalities), ResourceExhausted (graph larger than max_literals), invalid input.
+/// Errors: Unsupported (built without GLPK; negative facts, compound terms, head equalities),
+/// ResourceExhausted (graph larger than max_literals), invalid input.
 Result<IlpResult> SolveIlp(const IlpOptions& options, const KnowledgeBase& kb,
                            const Problem& problem);
 
