@@ -333,6 +333,37 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
         "predicted vs measured gain: r = {:.3f} over {} views; bundle adjustment mean reprojection "
         "{:.3f} -> {:.3f} px, {:.2f} ms per view ({} views)\n",
         r->gain_correlation, r->gain_pairs, before / n_ba, after / n_ba, ba_ms / n_ba, ba_views);
+    json::OrderedJson calibration = json::OrderedJson::array();
+    for (const session::TypeCalibration& c : r->calibration) {
+      ctx.out() << fmt::format(
+          "{}: p(o|c) = sigmoid({:.2f} c {:+.2f}), p(o_j|theta) = sigmoid({:.2f} cos {:+.2f}); "
+          "completeness {:.3f} (prior curve) -> {:.3f} (calibrated)\n",
+          c.object, c.confidence.a, c.confidence.b, c.view_success.a, c.view_success.b,
+          c.completeness_prior, c.completeness_calibrated);
+      calibration.push_back({{"object", c.object},
+                             {"confidence_a", c.confidence.a},
+                             {"confidence_b", c.confidence.b},
+                             {"view_success_a", c.view_success.a},
+                             {"view_success_b", c.view_success.b},
+                             {"completeness_prior", c.completeness_prior},
+                             {"completeness_calibrated", c.completeness_calibrated}});
+    }
+    const session::CalibrationCheck& k = r->calibration_check;
+    if (k.cases > 0) {
+      ctx.out() << fmt::format(
+          "held-out p(o|c) over {} (test view, model) cases ({} showing the object): Brier {:.4f} "
+          "(raw confidence {:.4f}); mean p {:.3f} where shown, {:.3f} otherwise; calibration "
+          "{:.1f} s\n",
+          k.cases, k.positives, k.brier_calibrated, k.brier_raw, k.mean_p_positive,
+          k.mean_p_negative, r->calibration_time_s);
+    }
+    ctx.results()["calibration"] = calibration;
+    ctx.results()["calibration_check"] = {{"cases", k.cases},
+                                          {"positives", k.positives},
+                                          {"brier_calibrated", k.brier_calibrated},
+                                          {"brier_raw", k.brier_raw},
+                                          {"mean_p_positive", k.mean_p_positive},
+                                          {"mean_p_negative", k.mean_p_negative}};
     if (!a.study_dir.empty()) {
       CURIO_RETURN_IF_ERROR(WriteStudy(a.study_dir, *r, a.study));
       ctx.out() << "figures written to " << a.study_dir << "\n";
@@ -353,6 +384,8 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
   registry.Bind(study, "--test-views", args->study.test_views, "Held-out test views per object");
   study->add_option("--out-dir", args->study_dir, "Folder for types-study.csv, types-accuracy.csv and SVG plots");
   registry.Bind(study, "--ransac-iterations", args->study.model.ransac_iterations, "RANSAC iterations");
+  registry.Bind(study, "--calibrate", args->study.calibrate,
+                "Calibrate the final models' p(o|c) on virtual renders and check it on the test views");
 }
 
 }  // namespace curio::cli

@@ -4,10 +4,12 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
+#include "curio/core/timer.h"
 #include "curio/session/world.h"
 
 namespace curio::session {
@@ -45,6 +47,25 @@ Result<Observation> Observe(const Renderer& renderer, std::size_t model, double 
   Observation out{std::move(cloud), std::vector<std::uint8_t>(f.labels.size())};
   for (std::size_t i = 0; i < f.labels.size(); ++i) out.mask[i] = f.labels[i] == 1 ? 1 : 0;
   return out;
+}
+
+// The true direction of the camera in the model frame for the object turned by `deg` when the
+// first view was taken at `deg0`: the model frame has the first camera's axes (AddView), and the
+// object turning by +deg moves the camera by -deg about the vertical in object coordinates.
+double DirectionErrorDeg(std::size_t model, double deg, double deg0, const Eigen::Vector3d& registered) {
+  const Eigen::Vector3d centre(0.75, 0.0, Catalogue()[model].size.z() / 2);
+  Camera camera;
+  camera.view = camera.LookAt(centre);
+  Eigen::Vector3d right, down, forward;
+  camera.Axes(&right, &down, &forward);
+  Eigen::Matrix3d base_R_model;
+  base_R_model << right, down, forward;
+  const double turn = (deg - deg0) * std::numbers::pi / 180.0;
+  const Eigen::Vector3d truth = base_R_model.transpose() *
+                                Eigen::AngleAxisd(-turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                (camera.position - centre).normalized();
+  const double c = std::clamp(truth.dot(registered.normalized()), -1.0, 1.0);
+  return std::acos(c) * 180.0 / std::numbers::pi;
 }
 
 double Median(std::vector<double> v) {
@@ -129,6 +150,7 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
         s.ba_cost_after = added->bundle_adjustment.cost_after;
         s.add_view_time_s = added->time_s;
         const Eigen::Vector3d dir = model.views.back().ViewDirection();
+        s.direction_error_deg = DirectionErrorDeg(ids[o], az, LearnAzimuth(0), dir);
         s.predicted_gain = before.views.empty()
                                ? 0.0
                                : p3::CompletenessWithView(options.completeness, before, dir) - completeness;
@@ -171,6 +193,67 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
       }
     }
   }
+  // p(o|c): calibrate each final model on its own virtual renders, then score the held-out
+  // test views (which the calibration never saw) against every calibrated model.
+  if (options.calibrate) {
+    Timer timer;
+    std::vector<p3::ObjectModel> final_models;
+    std::vector<const p3::ObjectModel*> uncalibrated;
+    for (std::size_t o = 0; o < no; ++o) uncalibrated.push_back(&history[o].back());
+    for (std::size_t o = 0; o < no; ++o) {
+      p3::ObjectModel m = history[o].back();
+      TypeCalibration c;
+      c.object = names[o];
+      if (m.views.empty()) continue;
+      CURIO_ASSIGN_OR_RETURN(p3::CompletenessReport prior,
+                             p3::AssessCompleteness(options.completeness, m));
+      std::vector<const p3::ObjectModel*> others;
+      for (std::size_t q = 0; q < no; ++q)
+        if (q != o) others.push_back(uncalibrated[q]);
+      CURIO_RETURN_IF_ERROR(p3::CalibrateModel(options.model, m, others));
+      CURIO_ASSIGN_OR_RETURN(p3::CompletenessReport cal,
+                             p3::AssessCompleteness(options.completeness, m));
+      c.confidence = m.confidence_calibration;
+      c.view_success = m.view_success;
+      c.completeness_prior = prior.completeness;
+      c.completeness_calibrated = cal.completeness;
+      result.calibration.push_back(c);
+      final_models.push_back(std::move(m));
+    }
+    result.calibration_time_s = timer.ElapsedSeconds();
+    std::vector<const p3::ObjectModel*> models;
+    for (const auto& m : final_models) models.push_back(&m);
+    CalibrationCheck& k = result.calibration_check;
+    double sum_pos = 0.0, sum_neg = 0.0;
+    for (std::size_t o = 0; o < no && !models.empty(); ++o) {
+      for (int t = 0; t < options.test_views; ++t) {
+        const double az = (t + 0.5) * 360.0 / options.test_views + 11.25;
+        // The same frames as the accuracy test above (same frame numbers: same noise).
+        const std::uint64_t test_frame = static_cast<std::uint64_t>(no) * static_cast<std::uint64_t>(nv) +
+                                         o * static_cast<std::uint64_t>(options.test_views) +
+                                         static_cast<std::uint64_t>(t);
+        CURIO_ASSIGN_OR_RETURN(Observation obs,
+                               Observe(renderer, ids[o], az, options.seed, test_frame));
+        auto r = p3::Recognise(options.model, models, p3::ObjectObservation{&obs.cloud, obs.mask, K});
+        if (!r.ok()) continue;
+        for (const p3::Detection& d : r->detections) {
+          const int y = d.label == names[o] ? 1 : 0;
+          ++k.cases;
+          k.positives += y;
+          k.brier_calibrated += (d.probability - y) * (d.probability - y);
+          k.brier_raw += (d.confidence - y) * (d.confidence - y);
+          (y == 1 ? sum_pos : sum_neg) += d.probability;
+        }
+      }
+    }
+    if (k.cases > 0) {
+      k.brier_calibrated /= k.cases;
+      k.brier_raw /= k.cases;
+    }
+    if (k.positives > 0) k.mean_p_positive = sum_pos / k.positives;
+    if (k.cases > k.positives) k.mean_p_negative = sum_neg / (k.cases - k.positives);
+  }
+
   std::vector<double> predicted, measured;
   for (std::size_t o = 0; o < no; ++o) {
     double previous = 0.0;
@@ -198,12 +281,13 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
 std::string TypeStudyCsv(const TypeStudyResult& r) {
   std::string out =
       "object,views,azimuth_deg,completeness,predicted_gain,detection,measured_gain,"
-      "alignment_inliers,ba_observations,ba_rms_before_px,ba_rms_after_px,ba_cost_before,ba_cost_after,"
+      "alignment_inliers,direction_error_deg,ba_observations,ba_rms_before_px,ba_rms_after_px,ba_cost_before,ba_cost_after,"
       "ba_time_ms,add_view_ms\n";
   for (const TypeStudyStep& s : r.steps) {
-    out += fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
+    out += fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
                        s.object, s.views, s.azimuth_deg, s.completeness, s.predicted_gain,
-                       s.detection, s.measured_gain, s.alignment_inliers, s.ba_observations,
+                       s.detection, s.measured_gain, s.alignment_inliers, s.direction_error_deg,
+                       s.ba_observations,
                        s.ba_rms_before_px, s.ba_rms_after_px, s.ba_cost_before, s.ba_cost_after,
                        1e3 * s.ba_time_s, 1e3 * s.add_view_time_s);
   }

@@ -47,6 +47,19 @@ TEST(ObjectCatalogueStudy, CompletenessRisesBundleAdjustmentHelpsAndAccuracyGrow
   for (double a : r->accuracy) std::cout << " " << a;
   std::cout << "\ngain correlation " << r->gain_correlation << " over " << r->gain_pairs << " pairs\n";
   EXPECT_GT(r->accuracy.back(), r->accuracy.front());
+  // p(o|c), fitted on each final model's virtual renders (the other model as what must not
+  // match), rises with c and separates the held-out test views of the object from the others'.
+  ASSERT_EQ(r->calibration.size(), 2u);
+  for (const TypeCalibration& c : r->calibration) {
+    EXPECT_GT(c.confidence.a, 0.0) << c.object;
+    EXPECT_GT(c.view_success.a, 0.0) << c.object;  // p(o_j|θ) falls with the angle
+  }
+  const CalibrationCheck& k = r->calibration_check;
+  EXPECT_EQ(k.cases, 2 * 4 * 2);
+  EXPECT_EQ(k.positives, 2 * 4);
+  std::cout << "held-out p(o|c): Brier " << k.brier_calibrated << " (raw " << k.brier_raw
+            << "), mean p shown " << k.mean_p_positive << ", not shown " << k.mean_p_negative << "\n";
+  EXPECT_GT(k.mean_p_positive, k.mean_p_negative);
 }
 
 TEST(ObjectCatalogueStudy, UnknownObjectAndBadOptionsAreRefused) {

@@ -9,7 +9,9 @@
 //   - detection on held-out test views (azimuths between the learned ones; object found by its
 //     own model) and the measured gain in detection,
 //   - recognition accuracy among all models (top detection found and of the right label),
-//   - bundle adjustment's reprojection error before/after and its time.
+//   - bundle adjustment's reprojection error before/after and its time,
+//   - (with `calibrate`) p(o|c) of the final models, fitted on virtual renders of each model and
+//     checked on the held-out test views (Brier score against the raw confidence).
 // Recognition runs on the ground-truth mask of the object (the SOI the attention step would give).
 
 #include <cstdint>
@@ -27,6 +29,9 @@ struct TypeStudyOptions {
   int max_views = 12;  // learned views per object, azimuths 0, 45, ..., 315, 22.5, 67.5, ...; 1..16.
   int test_views = 8;  // held-out azimuths (k + 0.5) * 360 / test_views + 11.25; >= 1.
   bool textured = true;
+  /// Calibrate every final model (CalibrateModel: p(o_j|θ) and p(o|c) from virtual renders of
+  /// the model) and measure p(o|c) on the held-out test views.
+  bool calibrate = true;
   std::uint64_t seed = 1;  // sensor noise of every frame derives from it.
   perception3d::ObjectModelOptions model;
   perception3d::CompletenessOptions completeness;
@@ -43,10 +48,33 @@ struct TypeStudyStep {
   double detection = 0.0;       // share of test views where its own model finds it
   double measured_gain = 0.0;   // detection_n - detection_{n-1}
   int alignment_inliers = 0;
+  /// Angle between the view's registered direction (model frame, after bundle adjustment) and
+  /// its true direction (from the known turn of the object): how well registration placed it.
+  double direction_error_deg = 0.0;
   double ba_rms_before_px = 0.0, ba_rms_after_px = 0.0, ba_time_s = 0.0;
   double ba_cost_before = 0.0, ba_cost_after = 0.0;  // the robust RGB-D objective
   int ba_observations = 0;
   double add_view_time_s = 0.0;
+};
+
+/// One object's final model after calibration.
+struct TypeCalibration {
+  std::string object;
+  perception3d::Logistic confidence;    // p(o|c) = σ(a c + b)
+  perception3d::Logistic view_success;  // p(o_j|θ) = σ(a cos θ + b)
+  double completeness_prior = 0.0;      // p̂(o) with the prior view-success curve
+  double completeness_calibrated = 0.0; // p̂(o) with the calibrated one
+};
+
+/// p(o|c) on the held-out test views: every (test view, final model) pair is a case, positive
+/// when the view shows the model's object. Brier score = mean (p − y)².
+struct CalibrationCheck {
+  int cases = 0;
+  int positives = 0;
+  double brier_calibrated = 0.0;  // of p(o|c)
+  double brier_raw = 0.0;         // of the raw confidence c taken as a probability
+  double mean_p_positive = 0.0;   // mean p(o|c) where the object is shown
+  double mean_p_negative = 0.0;   // mean p(o|c) for the other models
 };
 
 struct TypeStudyResult {
@@ -56,6 +84,9 @@ struct TypeStudyResult {
   double gain_correlation = 0.0;          // Pearson r of predicted vs measured gain, views >= 2
   int gain_pairs = 0;
   std::vector<std::string> problems;      // views that could not be learned, located
+  std::vector<TypeCalibration> calibration;  // per object, when options.calibrate
+  CalibrationCheck calibration_check;
+  double calibration_time_s = 0.0;  // CalibrateModel over all final models (wall)
 };
 
 /// Runs the study. InvalidArgument for bad options or unknown catalogue types.
