@@ -309,6 +309,13 @@ class State {
   mutable std::vector<char> scratch_open_bc_;
   mutable std::vector<double> scratch_save_max_;
   mutable std::vector<int> scratch_save_count_;
+  mutable std::vector<char> scratch_save_seen_;  // (q, rest) subtrees walked by SavingsBound
+  struct SaveMemo {
+    double cost = 0.0, value = 0.0;
+    Mode mode = Mode::kAssume;
+    bool valid = false;
+  };
+  mutable std::vector<SaveMemo> scratch_save_memo_;
   // Least cost of a literal created by a fixed-cost antecedent, or below one, that the open goals
   // can still reach.
   mutable std::vector<double> scratch_fixed_;

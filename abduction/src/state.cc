@@ -644,11 +644,29 @@ double State::SavingsBound() const {
   }
   // Pass 1: how many literals of each predicate the open goals could create (whether a literal
   // can be a member of a group it does not found).
+  // Counts saturate at 2, so a subtree (q, rest) met a second time only makes every predicate
+  // it can produce joinable (marked from the reach table, a superset); it is walked once.
   int budget = kSavingsNodes;
+  const int d1 = c_.max_depth + 1;
+  scratch_save_seen_.assign(pc * U(d1), 0);
   auto enumerate = [&](auto& self, int q, double c, int rest, Mode mode, const Goal* g) -> bool {
     if (--budget < 0) return false;
     ++scratch_save_count_[U(q)];
     if (mode != Mode::kAssume || rest < 1) return true;
+    if (g == nullptr) {
+      char& seen = scratch_save_seen_[U(q) * U(d1) + U(rest)];
+      if (seen != 0) {
+        if (seen == 1) {
+          const auto& set = c_.t().reach[U(q * d1 + rest)];
+          for (std::size_t k = 0; k < set.size(); ++k)
+            for (std::uint64_t bits = set[k]; bits != 0; bits &= bits - 1)
+              scratch_save_count_[k * 64 + static_cast<std::size_t>(__builtin_ctzll(bits))] += 2;
+          seen = 2;
+        }
+        return true;
+      }
+      seen = 1;
+    }
     for (int ri : c_.rules_by_pred[U(q)]) {
       const CRule& rule = c_.rules[U(ri)];
       if (!rule.usable || (g != nullptr && !HeadFits(*g, rule.head))) continue;
@@ -665,11 +683,17 @@ double State::SavingsBound() const {
     const Goal& g = goals_[U(j)];
     if (!enumerate(enumerate, g.pred, g.cost, c_.max_depth - g.depth, g.mode, &g)) return 0.0;
   }
+  // Below the open goals a contribution depends only on (q, cost, rest, mode): the last value of
+  // each (q, rest) is kept (cyclic rules and shared antecedents meet the same ones again).
+  scratch_save_memo_.assign(pc * U(d1), SaveMemo{});
   // Pass 2: the least contribution of each open goal.
   auto contribution = [&](auto& self, int q, double c, int rest, Mode mode,
                           const Goal* g) -> double {
     const bool facts = !c_.facts_by_pred[U(q)].empty();
     if (mode == Mode::kProve) return 0.0;
+    SaveMemo* memo =
+        g == nullptr && rest >= 0 ? &scratch_save_memo_[U(q) * U(d1) + U(rest)] : nullptr;
+    if (memo != nullptr && memo->valid && memo->cost == c && memo->mode == mode) return memo->value;
     const double m = scratch_save_max_[U(q)];
     const bool decided = m > -inf;  // a decided unexplained group of q
     double best = facts ? 0.0 : c;  // proved, or assumed / left open
@@ -691,6 +715,7 @@ double State::SavingsBound() const {
       }
       if (b < inf) best = std::min(best, decided ? b - m : b);
     }
+    if (memo != nullptr) *memo = SaveMemo{c, best, mode, true};
     return best;
   };
   for (int j : agenda_) {
