@@ -65,6 +65,18 @@ double ReadScalar(const std::uint8_t* p, std::uint8_t datatype) {
   }
 }
 
+// Every field's values (its datatype's size x COUNT from its offset) lie inside the record.
+Status CheckFieldLayout(const pcl::PCLPointCloud2& blob, const std::string& path) {
+  for (const auto& f : blob.fields) {
+    const std::size_t bytes = FieldBytes(f.datatype);
+    if (bytes != 0 && std::uint64_t{f.offset} + bytes * std::max<std::uint32_t>(f.count, 1) >
+                          blob.point_step)
+      return InvalidData(fmt::format("field \"{}\" lies outside the point record", f.name),
+                         {path, 0, 0, f.name});
+  }
+  return Status::Ok();
+}
+
 Result<OrganizedCloud> Convert(const pcl::PCLPointCloud2& blob, const std::string& path) {
   const pcl::PCLPointField* axes[3] = {FindField(blob, "x"), FindField(blob, "y"),
                                        FindField(blob, "z")};
@@ -95,12 +107,7 @@ Result<OrganizedCloud> Convert(const pcl::PCLPointCloud2& blob, const std::strin
   if (width > static_cast<std::size_t>(std::numeric_limits<int>::max()) ||
       height > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     return InvalidData(fmt::format("implausible size {} x {}", width, height), At(path));
-  for (const auto& f : blob.fields) {
-    const std::size_t bytes = FieldBytes(f.datatype);
-    if (bytes != 0 && f.offset + bytes * std::max<std::uint32_t>(f.count, 1) > blob.point_step)
-      return InvalidData(fmt::format("field \"{}\" lies outside the point record", f.name),
-                         {path, 0, 0, f.name});
-  }
+  CURIO_RETURN_IF_ERROR(CheckFieldLayout(blob, path));
   if (blob.point_step == 0 || blob.data.size() < n * blob.point_step)
     return InvalidData(fmt::format("truncated data: {} bytes for {} points of {} bytes",
                                    blob.data.size(), n, blob.point_step),
@@ -246,6 +253,10 @@ Result<OrganizedCloud> ReadPcd(const std::string& path) {
       return InvalidData(fmt::format("cloud is empty (WIDTH {} HEIGHT {})", blob.width,
                                      blob.height),
                          At(path));
+    // PCL's readers write each value with its datatype's size at the offset that SIZE gave:
+    // `SIZE 1 0 0 0` on (default float) fields made them write past the record and the buffer
+    // (fuzz finding; ASan saw the damaged heap later, PCL is not instrumented). Checked first.
+    CURIO_RETURN_IF_ERROR(CheckFieldLayout(blob, path));
     rc = reader.read(path, blob, origin, orientation, version);
   } catch (const std::exception& e) {
     return InvalidData(fmt::format("corrupt PCD file: {}", e.what()), At(path));
