@@ -248,7 +248,17 @@ void State::Choices(const AbductionOptions& o, std::vector<Choice>& out) const {
     if (r.pred != g.pred || r.group != i || !Decided(i)) continue;
     const bool assertion_group = r.fate == Fate::kAsserted;
     if (g.mode == Mode::kAssume) {
-      if (assertion_group) continue;
+      if (assertion_group) {
+        // An assumption never closes an assertion, an explanation does: joining an open
+        // assertion needs a backchain (then the group is explained and the assertion closed),
+        // and a closed one is joined like any explained literal.
+        if (r.explained) {
+          out.push_back({ChoiceKind::kJoin, i, kNone, 0.0});
+        } else if (can_backchain) {
+          for (int ri : rules) out.push_back({ChoiceKind::kJoinBackchain, i, ri, 0.0});
+        }
+        continue;
+      }
       out.push_back({ChoiceKind::kJoin, i, kNone, 0.0});
       // Joining an assumed literal that is no dearer and no deeper and backchaining on rule R is
       // dominated by that literal backchaining on R and this goal joining it: the same literals
@@ -490,7 +500,10 @@ double State::LowerBound() const {
     for (int bi = by_pred_start_[p]; bi < by_pred_start_[p + 1]; ++bi) {
       const int i = by_pred_items_[U(bi)];
       const Goal& g = goals_[U(i)];
-      if (g.group != i || !Decided(i) || !(g.explained || g.fate == Fate::kAssumed)) continue;
+      // A closed assertion is left out: an earlier assumed group could not have joined it.
+      if (g.group != i || !Decided(i) || g.fate == Fate::kAsserted ||
+          !(g.explained || g.fate == Fate::kAssumed))
+        continue;
       for (int other : scratch_roots_)
         if ((!g.explained || !goals_[U(other)].explained) && SameLiteral(goals_[U(other)], g))
           return inf;
@@ -1198,8 +1211,13 @@ Proof State::Extract(const AbductionOptions& o) const {
         node.merged_into = g.group;
         break;
       case Fate::kAsserted:
-        node.fate = ProofNode::Fate::kAsserted;
-        p.open_assertions.push_back({node.literal, g.gmin, i});
+        if (g.explained) {  // a later member joined this assertion and backchained: closed
+          node.fate = ProofNode::Fate::kFactored;
+          node.merged_into = g.explainer;
+        } else {
+          node.fate = ProofNode::Fate::kAsserted;
+          p.open_assertions.push_back({node.literal, g.gmin, i});
+        }
         break;
       case Fate::kOpen: break;
     }

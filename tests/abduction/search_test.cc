@@ -139,6 +139,24 @@ TEST(abduction_Search, TimeLimitReturnsBestSoFarNotOptimal) {
   }
 }
 
+// An open assertion is closed by a later equal literal that is explained (it joins the assertion
+// and backchains), whatever the order of the observations; an assumption does not close it.
+TEST(abduction_Search, AssertionIsClosedByALaterExplanation) {
+  const std::string kb = "r1: !p(X) -> a(X).\nr2: q(X)^0.1 -> p(X).\n";
+  for (const std::string obs : {"obs a(c1) : 10.\nobs p(c1) : 10.\n",
+                                "obs p(c1) : 10.\nobs a(c1) : 10.\n"}) {
+    const AbductionResult r = Solve(Parse(kb + obs));
+    ASSERT_TRUE(r.summary.proven_optimal) << obs;
+    EXPECT_NEAR(r.proofs.at(0).cost, 1.0, 1e-9) << obs;  // q(c1) at 0.1 x 10
+    EXPECT_TRUE(r.proofs[0].open_assertions.empty()) << obs;
+  }
+  // Without r2 the assertion stays open at its hole cost next to the assumed p(c1).
+  const AbductionResult open =
+      Solve(Parse("r1: !p(X) -> a(X).\nobs a(c1) : 10.\nobs p(c1) : 10.\n"));
+  ASSERT_EQ(open.proofs.at(0).open_assertions.size(), 1U);
+  EXPECT_NEAR(open.proofs[0].cost, 11.0, 1e-9);
+}
+
 TEST(abduction_Search, XorExcludesTheFactoringThatNeedsBothLiterals) {
   // Phillip's toy KB with its (xor (sick x) (kill y x)). Without the exclusion: die(J) by
   // kill(y, J) factored with the observed kill (5) and cough(J) by sick(J) (0.5 * 20) = 15. With
