@@ -4,16 +4,21 @@
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numeric>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "curio/core/file.h"
+#include "curio/core/text.h"
 #include "curio/perception3d/io.h"
 #include "util.h"
 
@@ -142,10 +147,13 @@ constexpr std::uint64_t kMaxPcdDataBytes = std::uint64_t{1} << 30;  // decoded p
 constexpr std::size_t kMaxPcdHeaderBytes = 64 * 1024;
 
 // The header figures that decide how much PCL would allocate, read by us first (PCL's
-// readHeader sizes its buffer from WIDTH x HEIGHT before any check).
+// readHeader sizes its buffer from POINTS x its record size at the POINTS line, before any check).
+// Keys match by prefix and SIZE/COUNT lines replace the earlier ones, as in PCL's readHeader.
 struct HeaderSize {
   std::uint64_t width = 0, height = 0, points = 0, point_step = 0, values = 0;
+  std::uint64_t allocation = 0;  // the largest POINTS x record size PCL would allocate.
   std::string data;  // ascii, binary, binary_compressed
+  std::string bad;   // a SIZE or COUNT value PCL would misread (it reads them as int).
   std::size_t header_bytes = 0;
   bool complete = false;  // a DATA line was found and every figure parsed.
 };
@@ -153,6 +161,7 @@ struct HeaderSize {
 HeaderSize ScanHeader(const std::string& head) {
   HeaderSize h;
   std::vector<std::uint64_t> sizes, counts;
+  std::uint64_t pcl_step = 0;  // PCL's point_step as its readHeader goes.
   std::size_t pos = 0;
   while (pos < head.size()) {
     const std::size_t eol = head.find('\n', pos);
@@ -161,21 +170,47 @@ HeaderSize ScanHeader(const std::string& head) {
     pos = eol + 1;
     std::string key;
     line >> key;
-    auto numbers = [&line](std::vector<std::uint64_t>& out) {
-      std::uint64_t v = 0;
-      while (line >> v) out.push_back(v);
+    const auto is = [&key](std::string_view k) { return key.compare(0, k.size(), k) == 0; };
+    // Every value an integer in [1, max] (SIZE: 1, 2, 4 or 8): a value such as
+    // 66666666666 made PCL's int read fail and allocate 8 GB (fuzz finding).
+    auto numbers = [&](const char* what, std::vector<std::uint64_t>& out, std::uint64_t max,
+                       bool power_of_two) {
+      out.clear();
+      std::string token;
+      while (line >> token) {
+        std::uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+        if (ec != std::errc() || end != token.data() + token.size() || v < 1 || v > max ||
+            (power_of_two && (v & (v - 1)) != 0)) {
+          if (h.bad.empty())
+            h.bad = fmt::format("{} value '{}' is not {}", what, text::Printable(token),
+                                power_of_two ? "1, 2, 4 or 8" : "an integer in [1, 2^24]");
+          v = max;
+        }
+        out.push_back(v);
+      }
     };
-    if (key == "SIZE") {
-      numbers(sizes);
-    } else if (key == "COUNT") {
-      numbers(counts);
-    } else if (key == "WIDTH") {
+    if (is("FIELDS") || is("COLUMNS")) {
+      std::string name;
+      std::uint64_t fields = 0;
+      while (line >> name) ++fields;
+      pcl_step = 4 * fields;  // PCL's default: FLOAT32, count 1.
+    } else if (is("SIZE")) {
+      numbers("SIZE", sizes, 8, true);
+      pcl_step = std::accumulate(sizes.begin(), sizes.end(), std::uint64_t{0});
+    } else if (is("COUNT")) {
+      numbers("COUNT", counts, kMaxPcdPoints, false);
+      if (counts.size() == sizes.size())
+        pcl_step = std::inner_product(sizes.begin(), sizes.end(), counts.begin(), std::uint64_t{0});
+    } else if (is("WIDTH")) {
       line >> h.width;
-    } else if (key == "HEIGHT") {
+    } else if (is("HEIGHT")) {
       line >> h.height;
-    } else if (key == "POINTS") {
+    } else if (is("POINTS")) {
       line >> h.points;
-    } else if (key == "DATA") {
+      h.allocation = std::max(h.allocation, std::min(h.points, kMaxPcdPoints + 1) *
+                                                std::min(pcl_step, kMaxPcdDataBytes + 1));
+    } else if (is("DATA")) {
       line >> h.data;
       h.header_bytes = pos;
       if (counts.empty()) counts.assign(sizes.size(), 1);
@@ -198,6 +233,13 @@ Status CheckDeclaredSize(const std::string& path, std::uintmax_t file_bytes) {
   in.read(head.data(), static_cast<std::streamsize>(head.size()));
   head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
   const HeaderSize h = ScanHeader(head);
+  if (!h.bad.empty()) return InvalidData(h.bad, At(path));
+  if (h.allocation > kMaxPcdDataBytes)
+    return ResourceExhausted(fmt::format("header declares {} points of {} bytes or more; at most {} "
+                                         "bytes are read",
+                                         h.points, h.allocation / std::max<std::uint64_t>(h.points, 1),
+                                         kMaxPcdDataBytes),
+                             {path, 0, 0, "POINTS"});
   if (!h.complete) {
     if (file_bytes > kMaxPcdHeaderBytes)
       return InvalidData(fmt::format("not a valid PCD file (no DATA line in the first {} bytes)",
