@@ -229,7 +229,7 @@ class Searcher {
     for (Choice& ch : choices) {
       ++summary_.nodes_generated;
       if (state_.Apply(o_, ch)) {
-        ch.f = exhaustive_ ? 0.0 : std::max(parent_f, state_.LowerBound());
+        ch.f = exhaustive_ ? 0.0 : std::max(parent_f, state_.LowerBound(Bound() - o_.epsilon));
         live.push_back(ch);
       }
       state_.Undo(mark);

@@ -5,6 +5,7 @@
 // trail, and the depth-first branch and bound (see abduce.cc for the semantics).
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -209,7 +210,9 @@ class State {
   /// Applies `ch` to goal next() and advances; false when inconsistent (then Undo the mark).
   bool Apply(const AbductionOptions& o, const Choice& ch);
   /// Admissible lower bound on the cost of every completion of this state.
-  double LowerBound() const;
+  /// `cutoff`: when the first bound already reaches it (the caller would cut the state), the
+  /// second (SavingsBound) is not computed.
+  double LowerBound(double cutoff = std::numeric_limits<double>::infinity()) const;
   /// True when a ground literal of the proof equals a negative fact.
   bool ViolatesNegative() const;
   Proof Extract(const AbductionOptions& o) const;

@@ -416,7 +416,7 @@ bool State::Apply(const AbductionOptions& o, const Choice& ch) {
 //  (b) groups of other predicates pay, unless a remaining goal could still join them.
 //  (c) remaining goals of other predicates: open assertions that nothing can join pay their
 //      cost; goals that can only be assumed or backchained pay what ClientsBound gives them.
-double State::LowerBound() const {
+double State::LowerBound(double cutoff) const {
   const int d1 = c_.max_depth + 1;
   const std::size_t w = U(c_.t().words);
   const std::size_t pc = U(c_.PredCount());
@@ -628,7 +628,7 @@ double State::LowerBound() const {
     lb += best;
     s = e;
   }
-  return std::max(lb, SavingsBound());
+  return lb >= cutoff ? lb : std::max(lb, SavingsBound());
 }
 
 // A second admissible bound, by what the open goals can still save on the decided groups. Every
