@@ -89,6 +89,12 @@ class Lexer {
             }
             break;
           }
+          // \n is a newline and \<c> is c (a lisp string may span lines; WriteNative writes them).
+          if (d == '\\' && pos_ < text_.size() && text_[pos_] != '\n') {
+            const char e = Advance();
+            t.text += e == 'n' ? '\n' : e;
+            continue;
+          }
           t.text += d;
         }
         t.kind = Tok::kQuoted;
@@ -381,7 +387,17 @@ bool IsNativeNumber(std::string_view s) { return text::ParseDouble(s).has_value(
 
 std::string QuotedName(const std::string& s) {
   std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  for (char c : s) {
+    if (c == '\'') {
+      out += "''";
+    } else if (c == '\\') {
+      out += "\\\\";
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      out += c;
+    }
+  }
   return out + "'";
 }
 
