@@ -3,9 +3,9 @@
 
 // Least-cost weighted abduction (Hobbs et al. 1993; Stickel 1991): a pass limited to the root
 // bound (IDA*, Korf 1985) and then depth-first branch and bound over partial proofs with an
-// admissible bound (docs/abduction.md "Search"), k-best output, a depth limit, a time limit that
-// returns the best proof so far, and assertions (Janíček 2012; Brenner & Nebel 2009) left open as
-// knowledge gaps.
+// admissible bound and a transposition table (docs/abduction.md "Search"), k-best output, a
+// depth limit, a time limit that returns the best proof so far, and assertions (Janíček 2012;
+// Brenner & Nebel 2009) left open as knowledge gaps.
 
 #include <cstdint>
 #include <functional>
