@@ -50,11 +50,6 @@ Eigen::Vector3d Perpendicular(const Eigen::Vector3d& d) {
   return (p - p.dot(d) * d).normalized();
 }
 
-double AngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  Eigen::AngleAxisd aa(a.transpose() * b);
-  return std::abs(aa.angle());
-}
-
 // Fibonacci-sphere directions: near-uniform samples of the view sphere.
 std::vector<Eigen::Vector3d> SphereDirections(int n) {
   std::vector<Eigen::Vector3d> out;
@@ -135,8 +130,15 @@ Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model,
   std::vector<double> cos_angle, confidence;
   std::vector<int> view_ok, detect_ok;
   constexpr double kAnglesDeg[] = {0.0, 20.0, 40.0, 60.0, 80.0};
+  // A virtual view is detected when the model lands where it was rendered: its surface centroid
+  // (near the object's centre, on the axis of a rotationally symmetric object) within 2 cm. The
+  // pose's rotation is not compared: a can or a mug turned about its axis is the same surface,
+  // and requiring the rendered rotation made every virtual view of them a failure (calibrated
+  // completeness near 0 for the catalogue's cylinders).
   constexpr double kMaxTranslationError = 0.02;
-  const double max_rotation_error = 15.0 * std::numbers::pi / 180.0;
+  Eigen::Vector3d surface_centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : surface) surface_centroid += p.cast<double>();
+  if (!surface.empty()) surface_centroid /= static_cast<double>(surface.size());
   for (std::size_t j = 0; j < model.views.size(); ++j) {
     ObjectModel single;
     single.label = model.label;
@@ -163,9 +165,8 @@ Status CalibrateModel(const ObjectModelOptions& o, ObjectModel& model,
           Detection det = internal::DetectOne(o, single, *feats);
           c = det.confidence;
           success = det.inliers >= o.min_inliers &&
-                    (det.camera_T_model.translation() - truth.translation()).norm() <
-                        kMaxTranslationError &&
-                    AngleBetween(det.camera_T_model.linear(), truth.linear()) < max_rotation_error;
+                    (det.camera_T_model * surface_centroid - truth * surface_centroid).norm() <
+                        kMaxTranslationError;
         }
         cos_angle.push_back(std::cos(deg * std::numbers::pi / 180.0));
         view_ok.push_back(success ? 1 : 0);
