@@ -19,7 +19,10 @@ struct DialogueInterpreter::Impl {
 namespace {
 std::vector<std::string> Words(const std::string& s) {
   std::vector<std::string> out;
-  for (std::string_view w : text::Split(text::ToLower(s), ' '))
+  // Named: in a range-for the temporary of ToLower would die before the loop reads the views
+  // into it (C++20 [stmt.ranged]; ASan: stack-use-after-scope).
+  const std::string lower = text::ToLower(s);
+  for (std::string_view w : text::Split(lower, ' '))
     if (!w.empty()) out.emplace_back(w);
   return out;
 }
