@@ -208,7 +208,8 @@ HeaderSize ScanHeader(const std::string& head) {
       line >> h.height;
     } else if (is("POINTS")) {
       line >> h.points;
-      h.allocation = std::max(h.allocation, std::min(h.points, kMaxPcdPoints + 1) *
+      // Both factors capped at 2^30 + 1, so the product cannot overflow and any excess shows.
+      h.allocation = std::max(h.allocation, std::min(h.points, kMaxPcdDataBytes + 1) *
                                                 std::min(pcl_step, kMaxPcdDataBytes + 1));
     } else if (is("DATA")) {
       line >> h.data;
