@@ -478,7 +478,7 @@ std::string FormatNumber(double x) { return fmt::format("{}", x); }
 std::string WriteNativeText(const Document& doc) {
   std::string out;
   for (const Rule& r : doc.kb.rules) {
-    out += NativeName(r.name) + ": ";
+    out += NativeFunctor(r.name) + ": ";  // a number-like name is quoted: a number is no label
     for (std::size_t i = 0; i < r.body.size(); ++i) {
       const Antecedent& a = r.body[i];
       out += i ? ", " : "";
