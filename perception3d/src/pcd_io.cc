@@ -164,8 +164,9 @@ HeaderSize ScanHeader(const std::string& head) {
   std::uint64_t pcl_step = 0;  // PCL's point_step as its readHeader goes.
   std::size_t pos = 0;
   while (pos < head.size()) {
-    const std::size_t eol = head.find('\n', pos);
-    if (eol == std::string::npos) return h;  // the header does not end within what was read.
+    // The last line counts without its newline too: PCL's getline reads it (fuzz finding: a
+    // final `POINTS.01 427819033` made PCL allocate 5 GB).
+    const std::size_t eol = std::min(head.find('\n', pos), head.size());
     std::istringstream line(head.substr(pos, eol - pos));
     pos = eol + 1;
     std::string key;
@@ -300,6 +301,14 @@ Result<OrganizedCloud> ReadPcd(const std::string& path) {
     // `SIZE 1 0 0 0` on (default float) fields made them write past the record and the buffer
     // (fuzz finding; ASan saw the damaged heap later, PCL is not instrumented). Checked first.
     CURIO_RETURN_IF_ERROR(CheckFieldLayout(blob, path));
+    // PCL sizes its buffer at the POINTS line with the record size known there; a FIELDS, SIZE or
+    // COUNT line after it changes the records but not the buffer, which its readers then overrun.
+    if (blob.data.size() < std::uint64_t{blob.width} * blob.height * blob.point_step)
+      return InvalidData(fmt::format("not a valid PCD file (the record size changes after POINTS: "
+                                     "{} bytes for {} points of {} bytes)",
+                                     blob.data.size(), std::uint64_t{blob.width} * blob.height,
+                                     blob.point_step),
+                         At(path));
     rc = reader.read(path, blob, origin, orientation, version);
   } catch (const std::exception& e) {
     return InvalidData(fmt::format("corrupt PCD file: {}", e.what()), At(path));
