@@ -172,6 +172,12 @@ HeaderSize ScanHeader(const std::string& head) {
     std::string key;
     line >> key;
     const auto is = [&key](std::string_view k) { return key.compare(0, k.size(), k) == 0; };
+    // PCL goes on reading header lines after DATA until one it does not know (fuzz finding: a
+    // FIELDS/POINTS block after `DATA#` made it allocate 7.5 GB); so does the scan.
+    if (h.header_bytes != 0 && !key.empty() && key[0] != '#' && !is("VERSION") && !is("FIELDS") &&
+        !is("COLUMNS") && !is("SIZE") && !is("TYPE") && !is("COUNT") && !is("WIDTH") &&
+        !is("HEIGHT") && !is("VIEWPOINT") && !is("POINTS") && !is("DATA"))
+      return h;
     // Every value an integer in [1, max] (SIZE: 1, 2, 4 or 8): a value such as
     // 66666666666 made PCL's int read fail and allocate 8 GB (fuzz finding).
     auto numbers = [&](const char* what, std::vector<std::uint64_t>& out, std::uint64_t max,
@@ -212,17 +218,16 @@ HeaderSize ScanHeader(const std::string& head) {
       // Both factors capped at 2^30 + 1, so the product cannot overflow and any excess shows.
       h.allocation = std::max(h.allocation, std::min(h.points, kMaxPcdDataBytes + 1) *
                                                 std::min(pcl_step, kMaxPcdDataBytes + 1));
-    } else if (is("DATA")) {
+    } else if (is("DATA") && h.header_bytes == 0) {
       line >> h.data;
       h.header_bytes = pos;
       if (counts.empty()) counts.assign(sizes.size(), 1);
-      if (sizes.empty() || counts.size() != sizes.size()) return h;
+      if (sizes.empty() || counts.size() != sizes.size()) continue;
       for (std::size_t k = 0; k < sizes.size(); ++k) {
         h.point_step += sizes[k] * counts[k];
         h.values += counts[k];
       }
       h.complete = h.point_step > 0 && h.point_step < (std::uint64_t{1} << 20);
-      return h;
     }
   }
   return h;
