@@ -124,11 +124,12 @@ TEST_F(CurioRun, ResumeWithOtherOptionsIsRefused) {
   ASSERT_EQ(reference_rc_, 0);
   const std::string dir = Out("other-options");
   fs::remove_all(dir);
-  const pid_t pid = Spawn(RunArgs(dir));
-  while (!fs::exists(fs::path(dir) / "checkpoint.json") && waitpid(pid, nullptr, WNOHANG) == 0)
+  curio::testing::Child child(Spawn(RunArgs(dir)));
+  while (!fs::exists(fs::path(dir) / "checkpoint.json") && child.Running())
     std::this_thread::sleep_for(std::chrono::microseconds(200));
-  kill(pid, SIGKILL);
-  Wait(pid);
+  child.Kill();
+  const int rc = child.Wait();
+  ASSERT_TRUE(rc == 0 || rc == 128 + SIGKILL) << "curio run exited " << rc;
   if (!fs::exists(fs::path(dir) / "checkpoint.json")) GTEST_SKIP() << "the run ended before a checkpoint";
   std::vector<std::string> other = {"run", kDemo, "--out", dir, "--checkpoint-every", "7", "--resume"};
   EXPECT_EQ(RunCurio(other), 65);
@@ -148,22 +149,22 @@ TEST_F(CurioRun, KilledAndResumedRunsEndWithIdenticalOutput) {
     for (int attempt = 0; attempt < 4 && !done; ++attempt) {
       std::vector<std::string> a = args;
       if (fs::exists(fs::path(dir) / "checkpoint.json")) a.push_back("--resume");
-      const pid_t pid = Spawn(a);
+      curio::testing::Child child(Spawn(a));
       // Let it reach a checkpoint, then kill it `delay` ms later (the last attempt runs to the end).
       if (attempt < 2) {
         const auto since = fs::exists(fs::path(dir) / "checkpoint.json")
                                ? fs::last_write_time(fs::path(dir) / "checkpoint.json")
                                : fs::file_time_type::min();
-        while (waitpid(pid, nullptr, WNOHANG) == 0) {
+        while (child.Running()) {
           const fs::path c = fs::path(dir) / "checkpoint.json";
           std::error_code ec;
           if (fs::exists(c, ec) && fs::last_write_time(c, ec) != since) break;
           std::this_thread::sleep_for(std::chrono::microseconds(200));
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(delay));
-        kill(pid, SIGKILL);
+        child.Kill();
       }
-      const int rc = Wait(pid);
+      const int rc = child.Wait();
       if (a.back() == "--resume") ++resumed;
       done = rc == 0 && fs::exists(fs::path(dir) / "summary.json");
       if (!done && rc != 128 + SIGKILL) FAIL() << "curio run exited " << rc << " (delay " << delay << ")";

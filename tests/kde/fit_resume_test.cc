@@ -67,20 +67,20 @@ TEST_F(KdeFitResume, KilledAndResumedFitsWriteTheUninterruptedModel) {
       std::vector<std::string> args = FitArgs(model);
       const bool resuming = fs::exists(checkpoint);
       if (resuming) args.push_back("--resume");
-      const pid_t pid = Spawn(args);
+      curio::testing::Child child(Spawn(args));
       if (attempt < m.kills) {
         // Wait for a new checkpoint, then kill `delay_us` later.
         std::error_code ec;
         const auto since = fs::exists(checkpoint, ec) ? fs::last_write_time(checkpoint, ec)
                                                       : fs::file_time_type::min();
-        while (waitpid(pid, nullptr, WNOHANG) == 0) {
+        while (child.Running()) {
           if (fs::exists(checkpoint, ec) && fs::last_write_time(checkpoint, ec) != since) break;
           std::this_thread::sleep_for(std::chrono::microseconds(100));
         }
         std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
-        kill(pid, SIGKILL);
+        child.Kill();
       }
-      const int rc = Wait(pid);
+      const int rc = child.Wait();
       resumed += resuming ? 1 : 0;
       done = rc == 0 && fs::exists(model);
       if (!done && rc != 128 + SIGKILL)
@@ -97,12 +97,13 @@ TEST_F(KdeFitResume, CheckpointOfAnotherFitIsRefused) {
   const std::string model = Out("other.model");
   const std::string checkpoint = model + ".checkpoint";
   fs::remove(checkpoint);
-  const pid_t pid = Spawn(FitArgs(model));
+  curio::testing::Child child(Spawn(FitArgs(model)));
   std::error_code ec;
-  while (!fs::exists(checkpoint, ec) && waitpid(pid, nullptr, WNOHANG) == 0)
+  while (!fs::exists(checkpoint, ec) && child.Running())
     std::this_thread::sleep_for(std::chrono::microseconds(100));
-  kill(pid, SIGKILL);
-  Wait(pid);
+  child.Kill();
+  const int rc = child.Wait();
+  ASSERT_TRUE(rc == 0 || rc == 128 + SIGKILL) << "curio kde fit exited " << rc;
   if (!fs::exists(checkpoint)) GTEST_SKIP() << "the fit ended before its first checkpoint";
   std::vector<std::string> other = FitArgs(model);
   other[4] = "4";  // another seed

@@ -3,6 +3,7 @@
 // wait for it or read its output files: one copy for the run, eval, kde-fit and kill harnesses.
 #pragma once
 
+#include <signal.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,13 +40,49 @@ inline pid_t Spawn(const char* binary,
   return pid;
 }
 
-/// Waits for `pid`: its exit code, or 128 + the signal that ended it.
-inline int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
+/// A waitpid status as an exit code: the code, or 128 + the signal that ended the process.
+inline int ExitCode(int status) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   return 128 + WTERMSIG(status);
 }
+
+/// Waits for `pid`: its exit code, or 128 + the signal that ended it; -1 when `pid` is not a
+/// child that can be waited for (e.g. already reaped), so a lost status never reads as success.
+inline int Wait(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1;
+  return ExitCode(status);
+}
+
+/// A started child that is polled while the test watches its files. Running() reaps it without
+/// blocking when it has ended and keeps its exit code, so a later Wait() still returns it (a
+/// second waitpid of a reaped pid fails) and Kill() never signals a pid that may be reused.
+class Child {
+ public:
+  explicit Child(pid_t pid) : pid_(pid) {}
+  bool Running() {
+    if (ended_) return false;
+    int status = 0;
+    const pid_t r = waitpid(pid_, &status, WNOHANG);
+    if (r == 0) return true;
+    rc_ = r == pid_ ? ExitCode(status) : -1;
+    ended_ = true;
+    return false;
+  }
+  void Kill() {
+    if (Running()) kill(pid_, SIGKILL);
+  }
+  int Wait() {
+    if (!ended_) rc_ = testing::Wait(pid_);
+    ended_ = true;
+    return rc_;
+  }
+
+ private:
+  pid_t pid_;
+  bool ended_ = false;
+  int rc_ = -1;
+};
 
 /// The file's bytes, or "<missing: reason>" so that comparisons of absent files fail readably.
 inline std::string ContentOrMissing(const std::string& path) {
