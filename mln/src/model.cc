@@ -23,6 +23,8 @@ using Kind = FormulaNode::Kind;
 
 Status ParseOptions::Validate() const {
   if (max_file_bytes == 0) return InvalidArgument("ParseOptions::max_file_bytes = 0; must be >= 1");
+  if (max_declared_constants == 0)
+    return InvalidArgument("ParseOptions::max_declared_constants = 0; must be >= 1");
   if (max_include_depth < 0)
     return InvalidArgument(fmt::format("ParseOptions::max_include_depth = {}; must be >= 0",
                                        max_include_depth));
@@ -275,7 +277,24 @@ class MlnParser {
     TypeInfo& ti = mln_.types_[static_cast<std::size_t>(t)];
     if (!ti.declared) ti.where = at;
     ti.declared = true;
-    std::vector<std::pair<std::string, Location>> items;
+    // An integer range stays one item until the declaration is complete: a 30-byte range of
+    // millions of constants must hit the constant limit before it costs memory.
+    struct Item {
+      std::string name;        // an explicit constant, when not a range
+      long long lo = 0, hi = -1;  // a range lo..hi (inclusive) when lo <= hi
+      Location where;
+    };
+    std::vector<Item> items;
+    std::size_t pending = 0;  // constants this declaration adds
+    const auto check_limit = [&](const Location& where) -> Status {
+      if (mln_.constant_names().size() + pending > options_.max_declared_constants)
+        return ResourceExhausted(
+            fmt::format("type '{}' would bring the model to {} constants, more than the limit of {} "
+                        "(ParseOptions::max_declared_constants)",
+                        name.text, mln_.constant_names().size() + pending, options_.max_declared_constants),
+            where);
+      return Status::Ok();
+    };
     long long last_int = 0;
     bool have_int = false;
     while (true) {
@@ -292,7 +311,9 @@ class MlnParser {
         const long long lo = last_int;
         if (*hi < lo) return Error(fmt::format("empty range {}...{}", lo, *hi));
         if (*hi - lo > 50'000'000) return Error("integer range longer than 50,000,000");
-        for (long long v = lo + 1; v <= *hi; ++v) items.emplace_back(std::to_string(v), Here());
+        pending += static_cast<std::size_t>(*hi - lo);
+        CURIO_RETURN_IF_ERROR(check_limit(dots));
+        if (*hi > lo) items.push_back({std::string(), lo + 1, *hi, Here()});
         ++i_;
         have_int = false;
       } else if (Peek().kind == Token::Kind::kIdent || Peek().kind == Token::Kind::kNumber ||
@@ -302,7 +323,9 @@ class MlnParser {
           have_int = iv.has_value();
           last_int = have_int ? *iv : 0;
         }
-        items.emplace_back(Peek().text, Here());
+        items.push_back({Peek().text, 0, -1, Here()});
+        ++pending;
+        CURIO_RETURN_IF_ERROR(check_limit(Here()));
         ++i_;
       } else {
         return Error(fmt::format("expected a constant in the declaration of type '{}' but found {}",
@@ -318,9 +341,15 @@ class MlnParser {
     }
     ++i_;
     if (!AtEnd()) return Error("unexpected " + Describe(Peek()) + " after type declaration");
-    for (auto& [c, where] : items) {
-      auto r = mln_.AddConstant(t, c, where, /*allow_extending_declared=*/true);
-      if (!r.ok()) return r.status();
+    for (const Item& item : items) {
+      if (item.lo > item.hi) {
+        auto r = mln_.AddConstant(t, item.name, item.where, /*allow_extending_declared=*/true);
+        if (!r.ok()) return r.status();
+      }
+      for (long long v = item.lo; v <= item.hi; ++v) {
+        auto r = mln_.AddConstant(t, std::to_string(v), item.where, /*allow_extending_declared=*/true);
+        if (!r.ok()) return r.status();
+      }
     }
     return Status::Ok();
   }
@@ -734,7 +763,7 @@ class MlnParser {
   }
 
   Mln& mln_;
-  const ParseOptions& options_;
+  const ParseOptions options_;  // a copy: the .db reader passes a temporary
   std::string file_;
   int line_ = 0;
   std::vector<Token> toks_;
@@ -843,7 +872,9 @@ Result<GroundLiteral> ParseGroundAtom(Mln& mln, std::string_view text, bool add_
   return g;
 }
 
-Status Database::Parse(Mln& mln, std::string_view text_in, const std::string& file) {
+Status Database::Parse(Mln& mln, std::string_view text_in, const std::string& file,
+                       const ParseOptions& options) {
+  CURIO_RETURN_IF_ERROR(options.Validate());
   std::string text(text_in);
   CURIO_RETURN_IF_ERROR(internal::StripComments(text, file));
   int line_no = 0;
@@ -860,7 +891,7 @@ Status Database::Parse(Mln& mln, std::string_view text_in, const std::string& fi
     if (toks.size() >= 3 && toks[0].kind == Token::Kind::kIdent && toks[1].text == "=" &&
         toks[2].text == "{") {
       // pracmln databases may declare domains: read them as a type declaration.
-      MlnParser parser(mln, ParseOptions{});
+      MlnParser parser(mln, options);
       CURIO_RETURN_IF_ERROR(parser.ParseText(line, file, 0, line_no));
       continue;
     }

@@ -56,6 +56,29 @@ TEST(MlnParser, OperatorsQuantifiersEqualityAndDialects) {
   EXPECT_DOUBLE_EQ(m.formulas()[5].weight, 0.01);
 }
 
+TEST(MlnParser, IntegerRangesKeepOrderAndStopAtTheConstantLimit) {
+  Mln m;
+  ASSERT_TRUE(m.Parse("t = {A, 2,...,4, B, 7,...,7}\nP(t)\n", "r.mln").ok());
+  std::vector<std::string> names;
+  for (int c : m.types()[0].constants) names.push_back(m.constant_names()[static_cast<std::size_t>(c)]);
+  EXPECT_EQ(names, (std::vector<std::string>{"A", "2", "3", "4", "B", "7"}));
+
+  // A 30-byte declaration of 1.7 million constants (found by the mln fuzzer as a 10 s input under
+  // ASan) is refused at the '...' before any constant is made.
+  ParseOptions o;
+  o.max_declared_constants = 1'000'000;
+  Mln big;
+  const Status s = big.Parse("p={0,...,910000}\nq={0,...,820000}\n", "big.mln", o);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(s.ToString(),
+            "big.mln:2:6: type 'q' would bring the model to 1730002 constants, more than the limit of "
+            "1000000 (ParseOptions::max_declared_constants)");
+  EXPECT_EQ(big.constant_names().size(), 910001u);
+  o.max_declared_constants = 0;
+  EXPECT_EQ(Mln().Parse("p={1}\n", "z.mln", o).code(), StatusCode::kInvalidArgument);
+}
+
 TEST(MlnParser, IncludeAndNegatedEvidence) {
   const fs::path dir = fs::path(CURIO_TEST_OUTPUT_DIR) / "include";
   fs::create_directories(dir);

@@ -64,6 +64,9 @@ struct Formula {
 struct ParseOptions {
   std::size_t max_file_bytes = 64u << 20;
   int max_include_depth = 16;
+  /// Constants of the model after a type declaration (lists and integer ranges `{1,...,n}`);
+  /// each costs about 150 bytes, and no predicate over a larger type fits the grounding limits.
+  std::size_t max_declared_constants = 5'000'000;
   Status Validate() const;
 };
 
@@ -119,7 +122,8 @@ struct GroundLiteral {
 /// declared with a closed list.
 struct Database {
   std::vector<GroundLiteral> atoms;
-  Status Parse(Mln& mln, std::string_view text, const std::string& file);
+  /// `options` applies to pracmln domain declarations (`type = {...}` lines) in the database.
+  Status Parse(Mln& mln, std::string_view text, const std::string& file, const ParseOptions& options = {});
   Status ParseFile(Mln& mln, const std::string& path, std::size_t max_bytes = 256u << 20);
 };
 
