@@ -33,8 +33,8 @@ Result<Proof> BestProof(const IntentionRules& rules, const Problem& problem,
                         const std::string& what) {
   std::set<std::string> roots;
   for (const auto& o : problem.observations) roots.insert(o.literal.predicate);
-  CURIO_ASSIGN_OR_RETURN(abduction::AbductionResult r,
-                         abduction::Abduce(rules.options, rules.Relevant(roots), problem));
+  CURIO_ASSIGN_OR_RETURN(abduction::CompiledKb kb, rules.Relevant(roots));
+  CURIO_ASSIGN_OR_RETURN(abduction::AbductionResult r, abduction::Abduce(rules.options, kb, problem));
   if (!r.summary.usable || r.proofs.empty())
     return InvalidData(fmt::format("not understood: no intention rule explains {} ({})", what,
                                    r.summary.message));
@@ -43,7 +43,7 @@ Result<Proof> BestProof(const IntentionRules& rules, const Problem& problem,
 
 }  // namespace internal
 
-const abduction::KnowledgeBase& IntentionRules::Relevant(const std::set<std::string>& roots) const {
+Result<abduction::CompiledKb> IntentionRules::Relevant(const std::set<std::string>& roots) const {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = relevant_.find(roots);
   if (it != relevant_.end()) return it->second;
@@ -70,7 +70,9 @@ const abduction::KnowledgeBase& IntentionRules::Relevant(const std::set<std::str
     if (used[i] != 0) sub.rules.push_back(kb.rules[i]);
   for (const auto& f : kb.facts)
     if (reached.count(f.predicate) != 0) sub.facts.push_back(f);
-  return relevant_.emplace(roots, std::move(sub)).first->second;
+  CURIO_ASSIGN_OR_RETURN(abduction::CompiledKb compiled,
+                         abduction::CompiledKb::Compile(std::move(sub), options.max_depth));
+  return relevant_.emplace(roots, std::move(compiled)).first->second;
 }
 
 namespace {

@@ -22,13 +22,15 @@ class IntentionRules {
   std::string path;
 
   /// The rules and facts reachable by backchaining from the `roots` predicates (the others
-  /// cannot take part in a proof). The engine compiles its KB on every query, so each act kind
-  /// compiles only the few rules it can use; cached per root set, thread-safe.
-  const abduction::KnowledgeBase& Relevant(const std::set<std::string>& roots) const;
+  /// cannot take part in a proof), compiled once for options.max_depth: each act kind then
+  /// searches only the few rules it can use, and no query pays for interning and the bound
+  /// tables again (2x per George query, bench BM_Abduce_GeorgeIntention*). Cached per root
+  /// set, thread-safe.
+  Result<abduction::CompiledKb> Relevant(const std::set<std::string>& roots) const;
 
  private:
   mutable std::mutex mutex_;
-  mutable std::map<std::set<std::string>, abduction::KnowledgeBase> relevant_;
+  mutable std::map<std::set<std::string>, abduction::CompiledKb> relevant_;
 };
 
 namespace internal {
