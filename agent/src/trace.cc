@@ -7,6 +7,7 @@
 
 #include "curio/core/file.h"
 #include "curio/core/json.h"
+#include "curio/core/json_text.h"
 
 namespace curio::agent {
 
@@ -18,7 +19,7 @@ std::string TraceLine(const TraceRecord& r) {
   if (r.kind == "tutor") {
     if (r.line != 0) j["line"] = r.line;
     j["text"] = r.text;
-    return j.dump();
+    return json::Dump(j);
   }
   if (!r.mechanism.empty()) j["mechanism"] = r.mechanism;
   j["action"] = r.action;
@@ -36,7 +37,7 @@ std::string TraceLine(const TraceRecord& r) {
   j["outcome"] = r.outcome;
   if (!r.motive.empty()) j["motive"] = r.motive;
   if (!r.utterance.empty()) j["utterance"] = r.utterance;
-  return j.dump();
+  return json::Dump(j);
 }
 
 namespace {

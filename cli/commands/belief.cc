@@ -11,6 +11,7 @@
 #include "curio/belief/scene_io.h"
 #include "curio/cli/app.h"
 #include "curio/core/file.h"
+#include "curio/core/json_text.h"
 
 namespace curio::cli {
 namespace {
@@ -97,7 +98,7 @@ Status RunExport(Context& ctx, const ExportArgs& args) {
   ctx.results()["edges"] = graph.num_edges();
   std::string text;
   switch (args.format) {
-    case ExportFormat::kJson: text = graph.ToJson().dump(2) + "\n"; break;
+    case ExportFormat::kJson: text = json::Dump(graph.ToJson(), 2) + "\n"; break;
     case ExportFormat::kDot: text = graph.ToDot(); break;
     case ExportFormat::kSvg:
       if (args.output.empty()) return InvalidArgument("--format svg needs --output FILE");

@@ -15,6 +15,7 @@
 #include "curio/cli/app.h"
 #include "curio/core/file.h"
 #include "curio/core/json.h"
+#include "curio/core/json_text.h"
 #include "curio/kde/concept_learner.h"
 #include "curio/kde/dataset.h"
 #include "curio/kde/evaluation.h"
@@ -120,7 +121,7 @@ Result<std::string> FitFingerprint(const KdeState& s, std::uint64_t seed) {
                         {"test_fraction", s.stream.test_fraction},
                         {"standardize", s.stream.standardize},
                         {"label_column", s.csv.label_column}};
-  return Fnv1a64Hex(j.dump());
+  return Fnv1a64Hex(json::Dump(j));
 }
 
 Status SaveFitCheckpoint(const std::string& path, const std::string& fingerprint, int position,
@@ -129,7 +130,7 @@ Status SaveFitCheckpoint(const std::string& path, const std::string& fingerprint
                         {"fingerprint", fingerprint},
                         {"position", position},
                         {"learner", learner.ToJson()}};
-  const std::string payload = j.dump() + "\n";
+  const std::string payload = json::Dump(j) + "\n";
   return WriteFileAtomically(
       path, fmt::format("{} 1 fnv1a64:{}\n{}", kCheckpointMagic, Fnv1a64Hex(payload), payload));
 }

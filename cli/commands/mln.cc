@@ -11,6 +11,7 @@
 #include "curio/core/log.h"
 #include "curio/core/text.h"
 #include "curio/core/version.h"
+#include "curio/core/json_text.h"
 #include "curio/mln/engine.h"
 #include "curio/mln/learning.h"
 
@@ -239,7 +240,7 @@ Result<LearningState> ReadLearnCheckpoint(const std::string& path, const json::O
   if (schema != kLearnCheckpointSchema)
     return InvalidData(fmt::format("schema \"{}\" is not {}", schema, kLearnCheckpointSchema), where);
   CURIO_ASSIGN_OR_RETURN(const json::Json* id, json::Member(j, "identity", where));
-  if (json::Json::parse(identity.dump()) != *id)
+  if (json::Json::parse(json::Dump(identity)) != *id)
     return FailedPrecondition(fmt::format(
         "{}: the interrupted run had other inputs, options or build ({}); resume with the same ones "
         "or start again with --overwrite", path, id->dump()));

@@ -27,6 +27,7 @@
 #include "curio/core/file.h"
 #include "curio/core/plot.h"
 #include "curio/core/timer.h"
+#include "curio/core/json_text.h"
 #include "curio/session/replay.h"
 #ifdef CURIO_AGENT_HAVE_DIALOGUE
 #include "curio/agent/dialogue_interpreter.h"
@@ -278,7 +279,7 @@ Result<Checkpoint> ReadCheckpoint(const std::string& path, const json::OrderedJs
         "{}: the recording changed since the interrupted run (manifest hash {} vs {}); start "
         "again with --overwrite", path, hash, manifest_hash));
   CURIO_ASSIGN_OR_RETURN(const json::Json* opts, json::Member(j, "options", where));
-  if (json::Json::parse(identity.dump()) != *opts)
+  if (json::Json::parse(json::Dump(identity)) != *opts)
     return FailedPrecondition(fmt::format(
         "{}: the interrupted run used other options ({}); resume with the same ones or start "
         "again with --overwrite", path, opts->dump()));
@@ -414,7 +415,7 @@ Status RunRecording(Context& ctx, RunArgs& a) {
     if (!st.ok()) return st;
     ++cycle;
     for (; perceived_written < world.perceived().size(); ++perceived_written)
-      CURIO_RETURN_IF_ERROR(perception.Write(ToJson(world.perceived()[perceived_written]).dump() + "\n"));
+      CURIO_RETURN_IF_ERROR(perception.Write(json::Dump(ToJson(world.perceived()[perceived_written])) + "\n"));
     const agent::AgentBeliefs& b = robot.beliefs();
     for (const agent::ObjectState& o : b.objects) first_seen.emplace(o.id, o.last_seen);
     if (b.now + 1e-9 >= next_gain) {

@@ -14,6 +14,7 @@
 #include "curio/core/file.h"
 #include "curio/core/log.h"
 #include "curio/core/version.h"
+#include "curio/core/json_text.h"
 
 namespace curio::cli {
 namespace {
@@ -283,7 +284,7 @@ int RunMain(int argc,
         << (global.strict ? " (--strict)" : "") << "\n";
   }
   if (global.json) {
-    out << ctx.Document(command_name, status, code).dump(2) << "\n";
+    out << json::Dump(ctx.Document(command_name, status, code), 2) << "\n";
   }
   out.flush();
   return code;

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "curio/core/json_text.h"
+
 namespace curio::json {
 namespace {
 
@@ -147,10 +149,10 @@ Status ForEachLine(std::string_view text,
 }
 
 Status WriteAtomically(const std::string& path, const Json& value, int indent) {
-  return WriteFileAtomically(path, value.dump(indent) + "\n");
+  return WriteFileAtomically(path, Dump(value, indent) + "\n");
 }
 Status WriteAtomically(const std::string& path, const OrderedJson& value, int indent) {
-  return WriteFileAtomically(path, value.dump(indent) + "\n");
+  return WriteFileAtomically(path, Dump(value, indent) + "\n");
 }
 
 std::string_view TypeName(const Json& value) {

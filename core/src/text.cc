@@ -7,6 +7,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "curio/core/json_text.h"
+
 namespace curio::text {
 
 std::string_view Trim(std::string_view s) {
@@ -64,13 +66,16 @@ std::optional<long long> ParseInt(std::string_view s) {
 
 std::string Printable(std::string_view s, std::size_t max_chars) {
   std::string out;
+  // Bytes of text that is not UTF-8 are escaped too, so that a message can always be shown (and
+  // kept in a --json document) as it is.
+  const bool utf8 = json::IsUtf8(s);
   for (char c : s) {
     if (out.size() >= max_chars) {
       out += "...";
       break;
     }
     auto u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
+    if (u < 0x20 || u == 0x7f || (!utf8 && u >= 0x80)) {
       out += fmt::format("\\x{:02x}", u);
     } else {
       out += c;

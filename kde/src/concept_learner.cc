@@ -12,6 +12,7 @@
 #include "curio/core/file.h"
 #include "curio/core/rng.h"
 #include "curio/core/text.h"
+#include "curio/core/json_text.h"
 #include "internal.h"
 
 namespace curio::kde {
@@ -640,7 +641,7 @@ Status SaveConceptLearner(const std::string& path,
   if (!scaling.empty())
     j["input_scaling"] = {{"mean", internal::ToJsonArray(scaling.mean)},
                           {"sd", internal::ToJsonArray(scaling.sd)}};
-  const std::string payload = j.dump(1) + "\n";
+  const std::string payload = json::Dump(j, 1) + "\n";
   const std::string header =
       fmt::format("{} {} fnv1a64:{}\n", kMagic, kLearnerVersion, Fnv1a64Hex(payload));
   return WriteFileAtomically(path, header + payload, write);

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "curio/core/file.h"
+#include "curio/core/json_text.h"
 #include "curio/core/rng.h"
 #include "curio/core/text.h"
 
@@ -85,6 +86,10 @@ Result<Dataset> ParseHeadered(const std::vector<std::string_view>& lines, const 
                          Location{file, 1, 0, ""});
     label = static_cast<std::size_t>(it - head.begin());
   }
+  // Names and labels end up in the model file (JSON) and must come back unchanged.
+  for (std::size_t i = 0; i < head.size(); ++i)
+    if (!json::IsUtf8(head[i]))
+      return InvalidData(fmt::format("column name {} is not UTF-8 text", i + 1), Location{file, 1, 0, ""});
   std::vector<std::size_t> feature_cols;
   for (std::size_t i = 0; i < head.size(); ++i) {
     if (i == label) continue;
@@ -109,6 +114,9 @@ Result<Dataset> ParseHeadered(const std::vector<std::string_view>& lines, const 
     const std::string name(text::Trim(f[label]));
     if (name.empty())
       return InvalidData("empty label", Location{file, line, 0, label_name});
+    if (!json::IsUtf8(name))
+      return InvalidData(fmt::format("label \"{}\" is not UTF-8 text", text::Printable(name)),
+                         Location{file, line, 0, label_name});
     auto it = std::find(data.class_names.begin(), data.class_names.end(), name);
     if (it == data.class_names.end()) {
       data.class_names.push_back(name);

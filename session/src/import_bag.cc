@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "curio/core/text.h"
+#include "curio/core/json_text.h"
 #include "curio/session/writer.h"
 #include "fields.h"
 #include "import_internal.h"
@@ -179,29 +180,6 @@ perception3d::ColorImage ToColor(const rosbag_io::Image& m) {
     }
   }
   return c;
-}
-
-bool ValidUtf8(const std::string& s) {
-  std::size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    std::size_t n = 0;
-    if (c < 0x80)
-      n = 0;
-    else if ((c >> 5) == 0x6)
-      n = 1;
-    else if ((c >> 4) == 0xE)
-      n = 2;
-    else if ((c >> 3) == 0x1E)
-      n = 3;
-    else
-      return false;
-    if (i + n >= s.size()) return false;
-    for (std::size_t k = 1; k <= n; ++k)
-      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return false;
-    i += n + 1;
-  }
-  return true;
 }
 
 class BagImporter {
@@ -541,7 +519,7 @@ class BagImporter {
         return InvalidData(
             fmt::format("message is a {}, not a {}", bag_->DataType(topic, i), kStringType),
             at_.Where());
-      if (text::Trim(text).empty() || !ValidUtf8(text)) {
+      if (text::Trim(text).empty() || !json::IsUtf8(text)) {
         Skip(InvalidData(text::Trim(text).empty() ? "empty speech message left out"
                                                   : "speech message is not UTF-8 text; left out",
                          at_.Where()));

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "curio/core/file.h"
+#include "curio/core/json_text.h"
 #include "curio/perception3d/io.h"
 
 namespace curio::session {
@@ -82,7 +83,7 @@ Status RecordingWriter::AddCloudFrame(double time, const perception3d::Organized
 
 Status RecordingWriter::Finish() {
   std::string lines;
-  for (const auto& u : transcript_) lines += ToJson(u).dump() + "\n";
+  for (const auto& u : transcript_) lines += json::Dump(ToJson(u)) + "\n";
   manifest_.transcript = kTranscriptFile;
   CURIO_RETURN_IF_ERROR(WriteFileAtomically((fs::path(dir_) / kTranscriptFile).string(), lines));
   if (has_truth_) {

@@ -37,6 +37,10 @@ Outcome RunCurio(std::vector<std::string> args, DemoOptions* seen = nullptr) {
       ctx.results()["answer"] = 42;
       return Status::Ok();
     });
+    reg.Add(app, "latin1", "echoes bytes that are not UTF-8", [](Context& ctx) {
+      ctx.results()["utterance"] = std::string("caf\xe9 \xff");
+      return Status::Ok();
+    });
     reg.Add(app, "bad-data", "fails on data", [](Context&) {
       return InvalidData("broken", {"in.pcd", 3, 1, "rgb"});
     });
@@ -147,6 +151,15 @@ TEST(RunMain, JsonIsExactlyOneDocument) {
     EXPECT_EQ(doc["status"]["exit_code"], 0);
     EXPECT_EQ(o.out.find("human text"), std::string::npos) << "human output leaked into --json";
   }
+}
+
+TEST(RunMain, JsonWithBytesThatAreNotUtf8IsStillOneValidDocument) {
+  // nlohmann's dump throws at such bytes (type_error 316): `curio --json parse` with a Latin-1
+  // utterance ended in std::terminate. They become U+FFFD.
+  Outcome o = RunCurio({"--json", "latin1"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  json::Json doc = json::Json::parse(o.out);
+  EXPECT_EQ(doc["results"]["utterance"], "caf\xef\xbf\xbd \xef\xbf\xbd");
 }
 
 TEST(RunMain, JsonOnErrorStillOneDocumentWithLocatedStatus) {

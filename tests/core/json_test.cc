@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "curio/core/json.h"
+#include "curio/core/json_text.h"
 
 #include <gtest/gtest.h>
 
@@ -100,6 +101,29 @@ TEST(Json, CallbackErrorStopsIteration) {
   });
   EXPECT_EQ(calls, 2);
   EXPECT_EQ(s.message(), "stop");
+}
+
+TEST(Json, IsUtf8FollowsRfc3629) {
+  EXPECT_TRUE(IsUtf8(""));
+  EXPECT_TRUE(IsUtf8("plain ascii"));
+  EXPECT_TRUE(IsUtf8("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x8d\x8e"));  // é € 🍎
+  EXPECT_TRUE(IsUtf8("\xf4\x8f\xbf\xbf"));                            // U+10FFFF
+  EXPECT_FALSE(IsUtf8("caf\xe9"));                                     // Latin-1
+  EXPECT_FALSE(IsUtf8("\xc3"));                                        // truncated
+  EXPECT_FALSE(IsUtf8("\xc0\xaf"));                                    // overlong '/'
+  EXPECT_FALSE(IsUtf8("\xe0\x80\xaf"));                                // overlong, 3 bytes
+  EXPECT_FALSE(IsUtf8("\xed\xa0\x80"));                                // surrogate U+D800
+  EXPECT_FALSE(IsUtf8("\xf4\x90\x80\x80"));                            // above U+10FFFF
+  EXPECT_FALSE(IsUtf8("\x80"));                                        // lone continuation
+}
+
+TEST(Json, DumpReplacesBytesThatAreNotUtf8) {
+  const Json j = {{"name", std::string("r\xe7" "d")}};
+  EXPECT_THROW((void)j.dump(), Json::type_error);
+  EXPECT_EQ(Dump(j), "{\"name\":\"r\xef\xbf\xbd" "d\"}");
+  const OrderedJson o = {{"b", 1}, {"a", std::string("\xff")}};
+  EXPECT_EQ(Dump(o, 1), "{\n \"b\": 1,\n \"a\": \"\xef\xbf\xbd\"\n}");
+  EXPECT_TRUE(IsUtf8(Dump(j)));
 }
 
 TEST(Json, FieldJoin) {

@@ -38,7 +38,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"uci_row_count.csv", ":1: header announces 3 rows, the file has 2"},
         BadCase{"empty.csv", ":1: empty file: expected a header line"},
         BadCase{"csv_empty_field.csv", ":3: field \"sat\": expected a finite number, got \"\""},
-        BadCase{"csv_extra_field.csv", ":3: expected 3 fields as in the header, got 4"}));
+        BadCase{"csv_extra_field.csv", ":3: expected 3 fields as in the header, got 4"},
+        // Labels and names go into the model file (JSON) and must come back unchanged.
+        BadCase{"csv_label_not_utf8.csv", ":3: field \"colour\": label \"r\\xe7d\" is not UTF-8 text"},
+        BadCase{"csv_header_not_utf8.csv", ":1: column name 2 is not UTF-8 text"}));
 
 TEST(kde_Dataset, ReadsHeaderedCsvWithNamedLabels) {
   const Result<Dataset> d = ReadCsvDataset(Data("csv_good.csv"));
