@@ -555,6 +555,15 @@ class MlnParser {
   }
   Result<int> ParseUnary() {
     const Location at = Here();
+    // Every '(' , '!' and quantifier recurses through five parse functions: 700 '(' overflowed the
+    // stack under ASan (found by the mln fuzzer). No real formula comes near the bound.
+    if (nesting_ >= kMaxFormulaNesting)
+      return ResourceExhausted(fmt::format("formula nested deeper than {} levels", kMaxFormulaNesting), at);
+    ++nesting_;
+    struct Leave {
+      int& n;
+      ~Leave() { --n; }
+    } leave{nesting_};
     if (IsPunct("!")) {
       ++i_;
       CURIO_ASSIGN_OR_RETURN(int c, ParseUnary());
@@ -764,6 +773,8 @@ class MlnParser {
 
   Mln& mln_;
   const ParseOptions options_;  // a copy: the .db reader passes a temporary
+  static constexpr int kMaxFormulaNesting = 256;
+  int nesting_ = 0;  // ParseUnary calls on the stack
   std::string file_;
   int line_ = 0;
   std::vector<Token> toks_;

@@ -79,6 +79,22 @@ TEST(MlnParser, IntegerRangesKeepOrderAndStopAtTheConstantLimit) {
   EXPECT_EQ(Mln().Parse("p={1}\n", "z.mln", o).code(), StatusCode::kInvalidArgument);
 }
 
+TEST(MlnParser, DeepNestingIsALocatedErrorNotAStackOverflow) {
+  // The mln fuzzer's input: hundreds of '(' overflowed the stack (ASan stack-overflow).
+  Mln deep;
+  const Status s = deep.Parse("P(t)\n" + std::string(100'000, '('), "deep.mln");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_EQ(s.ToString(), "deep.mln:2:257: formula nested deeper than 256 levels");
+  Mln nots;
+  EXPECT_EQ(nots.Parse("P(t)\n" + std::string(100'000, '!') + "P(x)\n", "nots.mln").code(),
+            StatusCode::kResourceExhausted);
+  // 255 levels of parentheses and a negation parse.
+  Mln ok;
+  const std::string f = std::string(254, '(') + "!P(x)" + std::string(254, ')') + "\n";
+  EXPECT_TRUE(ok.Parse("P(t)\n1 " + f, "ok.mln").ok()) << ok.Parse("P(t)\n1 " + f, "ok2.mln");
+}
+
 TEST(MlnParser, IncludeAndNegatedEvidence) {
   const fs::path dir = fs::path(CURIO_TEST_OUTPUT_DIR) / "include";
   fs::create_directories(dir);
