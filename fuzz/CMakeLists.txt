@@ -52,6 +52,7 @@ curio_add_fuzzer(NAME perception3d_pcd LIBS curio::perception3d)
 curio_add_fuzzer(NAME perception3d_image LIBS curio::perception3d)
 curio_add_fuzzer(NAME perception3d_intrinsics LIBS curio::perception3d)
 curio_add_fuzzer(NAME dialogue LIBS curio::dialogue)
+curio_add_fuzzer(NAME dialogue_interpret LIBS curio::dialogue)
 curio_add_fuzzer(NAME belief LIBS curio::belief)
 curio_add_fuzzer(NAME agent LIBS curio::agent)
 

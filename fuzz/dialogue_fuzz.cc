@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Dialogue: the tokenizer and parser on the default lexicon, interpretation of every act with the
-// installed intention rules, and the intention-rule reader (through a temporary file).
+// Dialogue readers: the tokenizer and parser on the default lexicon, the utterance reader with the
+// dialogue state, and the intention-rule reader (through a temporary file). Interpretation by
+// abduction is dialogue_interpret_fuzz.cc: it costs up to the abduction's time limit per act
+// (0.5 s), which would hold the readers to a few executions per second.
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -32,7 +34,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   dialogue::DialogueState state = InitialState();
   (void)dialogue::ParseUtterance(text, state);
-  (void)dialogue::InterpretAll(text, state);
 
   curio::fuzz::TempInputFile file(text, "rules", ".kb");
   if (file.written()) (void)dialogue::LoadIntentionRules(file.path());
