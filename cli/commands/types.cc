@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -56,6 +57,7 @@ json::OrderedJson DetectionJson(const p3::Detection& d) {
 Status WriteStudy(const std::string& dir, const session::TypeStudyResult& r,
                   const session::TypeStudyOptions& o) {
   CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-study.csv", session::TypeStudyCsv(r)));
+  CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-views.csv", session::TypeStudyViewsCsv(r)));
   std::string acc = "views,accuracy,median_recognition_ms\n";
   PlotSeries accuracy{"recognition accuracy", {}, {}};
   for (std::size_t n = 0; n < r.accuracy.size(); ++n) {
@@ -170,19 +172,30 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
       auto added = p3::AddView(a.model, p3::ObjectObservation{&cloud, {}, a.intrinsics}, model);
       if (!added.ok()) return added.error().WithContext(path);
       const auto& r = *added;
-      ctx.out() << fmt::format("{}: view {} with {} SIFT and {} SHOT features", path, r.view_index,
+      if (!r.registered) {
+        // Kept in the model file: a later view may place it (AddView retries it).
+        ctx.Warn(FailedPrecondition(r.why_unregistered).WithContext(path));
+      }
+      ctx.out() << fmt::format("{}: {} {} with {} SIFT and {} SHOT features", path,
+                               r.registered ? "view" : "unregistered view", r.view_index,
                                r.sift_features, r.shot_features);
-      if (r.view_index > 0) {
+      if (!r.registered_from_pending.empty()) {
+        ctx.out() << fmt::format(", placed {} waiting view(s)", r.registered_from_pending.size());
+      }
+      if (r.registered && r.view_index > 0) {
         ctx.out() << fmt::format(", aligned on {} inliers; bundle adjustment {:.2f} -> {:.2f} px",
                                  r.alignment_inliers, r.bundle_adjustment.rms_before_px,
                                  r.bundle_adjustment.rms_after_px);
       }
       ctx.out() << "\n";
       views.push_back({{"input", path},
+                       {"registered", r.registered},
+                       {"registered_from_pending", r.registered_from_pending},
                        {"view", r.view_index},
                        {"sift", r.sift_features},
                        {"shot", r.shot_features},
                        {"alignment_inliers", r.alignment_inliers},
+                       {"sift_inliers", r.sift_inliers},
                        {"ba_rms_before_px", r.bundle_adjustment.rms_before_px},
                        {"ba_rms_after_px", r.bundle_adjustment.rms_after_px},
                        {"time_s", r.time_s}});
@@ -194,6 +207,7 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
     ctx.out() << "model written to " << a.out << "\n";
     ctx.results()["label"] = model.label;
     ctx.results()["views"] = views;
+    ctx.results()["unregistered_views"] = model.unregistered.size();
     ctx.results()["calibrated"] = model.calibrated;
     ctx.results()["completeness"] = CompletenessJson(rep);
     ctx.results()["model"] = a.out;
@@ -323,6 +337,11 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
         ++ba_views;
       }
       steps.push_back({{"object", s.object}, {"views", s.views}, {"azimuth_deg", s.azimuth_deg},
+                       {"registered", s.registered}, {"registered_later", s.registered_later},
+                       {"unregistered", s.unregistered},
+                       {"direction_error_deg", std::isnan(s.direction_error_deg)
+                                                   ? json::OrderedJson(nullptr)
+                                                   : json::OrderedJson(s.direction_error_deg)},
                        {"completeness", s.completeness}, {"predicted_gain", s.predicted_gain},
                        {"detection", s.detection}, {"measured_gain", s.measured_gain},
                        {"ba_rms_before_px", s.ba_rms_before_px}, {"ba_rms_after_px", s.ba_rms_after_px},
@@ -333,6 +352,22 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
         "predicted vs measured gain: r = {:.3f} over {} views; bundle adjustment mean reprojection "
         "{:.3f} -> {:.3f} px, {:.2f} ms per view ({} views)\n",
         r->gain_correlation, r->gain_pairs, before / n_ba, after / n_ba, ba_ms / n_ba, ba_views);
+    // Registration against the renderer's truth, per object: the final views' direction errors.
+    json::OrderedJson registration = json::OrderedJson::array();
+    for (std::size_t i = 0; i < r->final_views.size();) {
+      const std::string& object = r->final_views[i].object;
+      double sum = 0.0, worst = 0.0;
+      int n = 0;
+      for (; i < r->final_views.size() && r->final_views[i].object == object; ++i, ++n) {
+        sum += r->final_views[i].direction_error_deg;
+        worst = std::max(worst, r->final_views[i].direction_error_deg);
+      }
+      ctx.out() << fmt::format("{}: {} registered views, direction error mean {:.1f} deg, max {:.1f} deg\n",
+                               object, n, sum / n, worst);
+      registration.push_back({{"object", object}, {"views", n}, {"direction_error_mean_deg", sum / n},
+                              {"direction_error_max_deg", worst}});
+    }
+    ctx.results()["registration"] = registration;
     json::OrderedJson calibration = json::OrderedJson::array();
     for (const session::TypeCalibration& c : r->calibration) {
       ctx.out() << fmt::format(

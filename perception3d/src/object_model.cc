@@ -2,6 +2,10 @@
 // View-based object models: feature extraction (OpenCV SIFT, PCL SHOT), RANSAC alignment,
 // recognition and bundle adjustment (Ceres). The self-knowledge measures are in
 // object_knowledge.cc and persistence in object_model_io.cc; see object_model.h.
+// GCC 12 at -O3 reports a false "iteration 2^62 invokes undefined behavior" inside Eigen's
+// row-major GEMV kernel (BlasUtil.h) for this file's descriptor products; the pragma must precede
+// the Eigen includes because the diagnostic is located in them.
+#pragma GCC diagnostic ignored "-Waggressive-loop-optimizations"
 #include "curio/perception3d/object_model.h"
 
 #include <ceres/ceres.h>
@@ -644,37 +648,174 @@ void Correspond(const ObjectModelOptions& o, const ObjectView& view, const ViewF
 // the symmetric poses as strongly as the true one, colour SHOT included. SIFT matches are
 // distinctive: when at least kMinSiftInliers of them agree on a pose, that pose is taken and
 // the SHOT matches only add their inliers; otherwise (plain, shape-defined objects such as mugs)
-// SHOT alone decides. Seed 002 §2.4 combines both cues for exactly these two kinds of object.
+// SHOT alone decides, unless `texture_required` (registration of a textured view, see AddView).
+// Seed 002 §2.4 combines both cues for exactly these two kinds of object.
 constexpr int kMinSiftInliers = 8;
+// Registration (RegisterView) is stricter than recognition: its hypothesis must come from one
+// view with kMinSiftInliersPerView SIFT inliers, below which chance consensus among a dozen
+// ratio-test matches is common, and kMinSiftInliersRegistration matches over all views must agree
+// (a box turned by 180° gathered 8 chance SIFT inliers in ObjectModelSynthetic; true ones: 8–30).
+constexpr int kMinSiftInliersPerView = 5;
+constexpr int kMinSiftInliersRegistration = 10;
 
-internal::RigidFit Align(const ObjectModelOptions& o, const Correspondences& c, bool model_to_obs,
-                         std::uint64_t seed) {
+struct AlignFit {
+  internal::RigidFit fit;
+  int sift_inliers = 0;  // SIFT matches that agree with fit.T
+  bool by_texture = false;
+};
+
+AlignFit Align(const ObjectModelOptions& o, const Correspondences& c, bool model_to_obs,
+               std::uint64_t seed, bool texture_required = false) {
   const auto& sf = model_to_obs ? c.sift_model : c.sift_obs;
   const auto& st = model_to_obs ? c.sift_obs : c.sift_model;
   const auto& hf = model_to_obs ? c.shot_model : c.shot_obs;
   const auto& ht = model_to_obs ? c.shot_obs : c.shot_model;
-  internal::RigidFit fit =
-      internal::RansacRigid(sf, st, o.ransac_iterations, o.inlier_threshold_m, seed);
-  const bool texture = fit.ok && static_cast<int>(fit.inliers.size()) >= kMinSiftInliers;
-  if (!texture) {
+  AlignFit out;
+  internal::RigidFit& fit = out.fit;
+  fit = internal::RansacRigid(sf, st, o.ransac_iterations, o.inlier_threshold_m, seed);
+  out.by_texture = fit.ok && static_cast<int>(fit.inliers.size()) >= kMinSiftInliers;
+  if (out.by_texture) {
+    out.sift_inliers = static_cast<int>(fit.inliers.size());
+  } else {
+    out.sift_inliers = fit.ok ? static_cast<int>(fit.inliers.size()) : 0;
+    if (texture_required) {
+      fit.ok = false;
+      return out;
+    }
     fit = internal::RansacRigid(hf, ht, o.ransac_iterations, o.inlier_threshold_m, seed + 1);
-    if (!fit.ok) return fit;
+    if (!fit.ok) return out;
   }
   // Add the inliers of the other cue under the chosen pose (indices past the first cue's).
+  const bool texture = out.by_texture;
   const auto& of = texture ? hf : sf;
   const auto& ot = texture ? ht : st;
   const int base = static_cast<int>(texture ? sf.size() : hf.size());
   const double thr2 = o.inlier_threshold_m * o.inlier_threshold_m;
   double ss = fit.rms_m * fit.rms_m * static_cast<double>(fit.inliers.size());
+  int other = 0;
   for (std::size_t i = 0; i < of.size(); ++i) {
     const double d2 = (fit.T * of[i].cast<double>() - ot[i].cast<double>()).squaredNorm();
     if (d2 < thr2) {
       ss += d2;
       fit.inliers.push_back(base + static_cast<int>(i));
+      ++other;
     }
   }
+  if (!texture) out.sift_inliers = other;
   fit.rms_m = fit.inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(fit.inliers.size()));
-  return fit;
+  return out;
+}
+
+// A view is textured when it has at least this many SIFT keypoints per surface sample (one per
+// surface_leaf_m² voxel). Measured on the simulated catalogue at 0.9 m: printed objects 12–27 per
+// 1000 samples, the same objects plain 1.6–6.6 (SIFT then fires only on the silhouette).
+constexpr double kTexturedSiftPerSurfacePoint = 9e-3;
+
+bool Textured(std::size_t sift, std::size_t surface) {
+  return static_cast<double>(sift) >= kTexturedSiftPerSurfacePoint * static_cast<double>(surface);
+}
+
+// Registration of a new view against the model's registered views. Stricter than recognition:
+// a wrong pose here is stacked into the model for good (and bundle adjustment then pulls other
+// views onto it), while a missed registration only waits for a view in between. So a textured
+// view must be placed by its print (kMinSiftInliers SIFT matches agreeing); on a rotationally
+// symmetric shape a SHOT-only consensus is as strong for a wrong turn as for the right one.
+struct Registration {
+  bool ok = false;
+  Eigen::Isometry3d model_T_camera = Eigen::Isometry3d::Identity();
+  int inliers = 0;
+  int sift_inliers = 0;
+  std::string refusal;
+};
+
+Registration RegisterView(const ObjectModelOptions& o, const ObjectModel& model,
+                          const ViewFeatures& f, std::uint64_t seed) {
+  const bool textured = Textured(f.sift_points.size(), f.surface.size());
+  Correspondences c;
+  AlignFit a;
+  if (textured) {
+    // Hypotheses from one registered view at a time, verified on the matches of all views. A
+    // hypothesis from every view's ratio-test matches at once lets the views that do not overlap
+    // the new one add chance matches, and with a repetitive print 8 of them agree on a wrong turn
+    // once a model has many views (seen on the mug: views placed 45–104° off); one view alone
+    // misses the inliers its neighbour adds (a box side seen from 30° and 60°).
+    std::vector<Correspondences> per_view(model.views.size());
+    for (std::size_t v = 0; v < model.views.size(); ++v) {
+      Correspond(o, model.views[v], f, per_view[v]);
+      c.sift_obs.insert(c.sift_obs.end(), per_view[v].sift_obs.begin(), per_view[v].sift_obs.end());
+      c.sift_model.insert(c.sift_model.end(), per_view[v].sift_model.begin(), per_view[v].sift_model.end());
+      c.shot_obs.insert(c.shot_obs.end(), per_view[v].shot_obs.begin(), per_view[v].shot_obs.end());
+      c.shot_model.insert(c.shot_model.end(), per_view[v].shot_model.begin(), per_view[v].shot_model.end());
+    }
+    const double thr2 = o.inlier_threshold_m * o.inlier_threshold_m;
+    auto sift_inliers = [&](const Eigen::Isometry3d& T) {
+      std::vector<int> in;
+      for (std::size_t i = 0; i < c.sift_obs.size(); ++i) {
+        if ((T * c.sift_obs[i].cast<double>() - c.sift_model[i].cast<double>()).squaredNorm() < thr2) {
+          in.push_back(static_cast<int>(i));
+        }
+      }
+      return in;
+    };
+    std::vector<int> best_in;
+    for (std::size_t v = 0; v < model.views.size(); ++v) {
+      const internal::RigidFit h = internal::RansacRigid(per_view[v].sift_obs, per_view[v].sift_model,
+                                                         o.ransac_iterations, o.inlier_threshold_m, seed + v);
+      if (!h.ok || static_cast<int>(h.inliers.size()) < kMinSiftInliersPerView) continue;
+      std::vector<int> in = sift_inliers(h.T);
+      if (in.size() > best_in.size()) best_in = std::move(in);
+    }
+    // The pose from all agreeing SIFT matches (a RANSAC on them alone refits and re-verifies).
+    Correspondences agreed;
+    for (int i : best_in) {
+      agreed.sift_obs.push_back(c.sift_obs[static_cast<std::size_t>(i)]);
+      agreed.sift_model.push_back(c.sift_model[static_cast<std::size_t>(i)]);
+    }
+    agreed.shot_obs = c.shot_obs;
+    agreed.shot_model = c.shot_model;
+    a = Align(o, agreed, /*model_to_obs=*/false, seed, /*texture_required=*/true);
+    if (a.by_texture) {
+      // The agreement over all matches under the final pose decides.
+      a.sift_inliers = static_cast<int>(sift_inliers(a.fit.T).size());
+      a.by_texture = a.sift_inliers >= kMinSiftInliersRegistration;
+    }
+  } else {
+    for (const ObjectView& v : model.views) Correspond(o, v, f, c);
+    a = Align(o, c, /*model_to_obs=*/false, seed);
+  }
+  Registration r;
+  r.sift_inliers = a.sift_inliers;
+  r.inliers = a.fit.ok ? static_cast<int>(a.fit.inliers.size()) : 0;
+  if (textured && !a.by_texture) {
+    r.refusal = fmt::format(
+        "the print does not place the view: {} of {} SIFT matches agree on a pose (need {}); "
+        "shape matches alone cannot tell the turns of a symmetric object apart",
+        a.sift_inliers, c.sift_model.size(), kMinSiftInliersRegistration);
+    return r;
+  }
+  if (!a.fit.ok || r.inliers < o.min_inliers) {
+    r.refusal = fmt::format("{} consistent matches of {} (need {})", r.inliers, c.size(), o.min_inliers);
+    return r;
+  }
+  r.ok = true;
+  r.model_T_camera = a.fit.T;
+  log::Debug("perception3d", "view {} of '{}': {} SIFT + {} SHOT matches, {} inliers ({} SIFT)",
+             model.views.size(), model.label, c.sift_model.size(), c.shot_model.size(), r.inliers,
+             r.sift_inliers);
+  return r;
+}
+
+// The features of an unregistered view (stored in its camera frame) for another registration try.
+ViewFeatures FeaturesOf(const ObjectView& v) {
+  ViewFeatures f;
+  f.sift_pixels = v.sift_pixels;
+  f.sift_points = v.sift_points;
+  f.sift = v.sift;
+  f.shot_points = v.shot_points;
+  f.shot = v.shot;
+  f.surface = v.surface;
+  f.surface_colors = v.surface_colors;
+  return f;
 }
 
 // Reprojection residual of landmark X in a view with pose camera_T_model (angle-axis + t), with
@@ -890,22 +1031,40 @@ Result<AddViewResult> AddView(const ObjectModelOptions& o, const ObjectObservati
     model.intrinsics = obs.intrinsics;
     model_T_camera.translation() = -f.centroid.cast<double>();
   } else {
-    Correspondences c;
-    for (const ObjectView& v : model.views) Correspond(o, v, f, c);
-    internal::RigidFit fit = Align(o, c, /*model_to_obs=*/false, o.seed + model.views.size());
-    if (!fit.ok || static_cast<int>(fit.inliers.size()) < o.min_inliers) {
-      return FailedPrecondition(fmt::format(
-          "cannot align the new view to model '{}': {} consistent matches of {} (need {})",
-          model.label, fit.inliers.size(), c.size(), o.min_inliers));
+    const Registration reg = RegisterView(o, model, f, o.seed + model.views.size());
+    r.alignment_inliers = reg.inliers;
+    r.sift_inliers = reg.sift_inliers;
+    if (!reg.ok) {
+      // Kept, not stacked: a later view between this one and the model may place it.
+      model.unregistered.push_back(MakeView(f, Eigen::Isometry3d::Identity()));
+      r.why_unregistered = fmt::format("cannot register the new view to model '{}': {}; kept unregistered",
+                                       model.label, reg.refusal);
+      r.view_index = static_cast<int>(model.unregistered.size()) - 1;
+      r.time_s = timer.ElapsedSeconds();
+      return r;
     }
-    model_T_camera = fit.T;
-    r.alignment_inliers = static_cast<int>(fit.inliers.size());
-    log::Debug("perception3d", "view {} of '{}': {} SIFT + {} SHOT matches, {} inliers",
-               model.views.size(), model.label, c.sift_model.size(), c.shot_model.size(),
-               fit.inliers.size());
+    model_T_camera = reg.model_T_camera;
   }
   model.views.push_back(MakeView(f, model_T_camera));
+  r.registered = true;
   r.view_index = static_cast<int>(model.views.size()) - 1;
+  // The new view may bridge the gap to views refused before: retry them until none places.
+  std::vector<int> pending(model.unregistered.size());
+  std::iota(pending.begin(), pending.end(), 0);
+  for (bool placed = true; placed;) {
+    placed = false;
+    for (std::size_t i = 0; i < pending.size(); ++i) {
+      const ViewFeatures pf = FeaturesOf(model.unregistered[i]);
+      const Registration reg = RegisterView(o, model, pf, o.seed + model.views.size());
+      if (!reg.ok) continue;
+      model.views.push_back(MakeView(pf, reg.model_T_camera));
+      r.registered_from_pending.push_back(pending[i]);
+      model.unregistered.erase(model.unregistered.begin() + static_cast<std::ptrdiff_t>(i));
+      pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(i));
+      placed = true;
+      break;
+    }
+  }
   if (o.bundle_adjust && model.views.size() >= 2) r.bundle_adjustment = BundleAdjust(o, model);
   model.calibrated = false;  // the self-knowledge must be relearned for the new view set.
   r.time_s = timer.ElapsedSeconds();
@@ -920,7 +1079,7 @@ Detection DetectOne(const ObjectModelOptions& o, const ObjectModel& model, const
   for (std::size_t v = 0; v < model.views.size(); ++v) {
     Correspondences c;
     Correspond(o, model.views[v], scene, c);
-    RigidFit fit = Align(o, c, /*model_to_obs=*/true, o.seed + v);
+    const RigidFit fit = Align(o, c, /*model_to_obs=*/true, o.seed + v).fit;
     const int inl = fit.ok ? static_cast<int>(fit.inliers.size()) : 0;
     if (inl > best.inliers) {
       best.inliers = inl;

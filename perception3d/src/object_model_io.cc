@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Versioned binary files for object models:
 //   "CURIOOBJ" | u32 version | u64 payload bytes | payload | u64 FNV-1a(payload)
-// little-endian, counts before arrays. Every read is bounds-checked, so a truncated or corrupt
+// little-endian, counts before arrays. Version 2 appends the unregistered views (same records as
+// the registered ones) after the registered views; version 1 files (without them) are still read.
+// Every read is bounds-checked, so a truncated or corrupt
 // file is refused with the byte offset and the field being read; saving is atomic.
 #include <fmt/format.h>
 
@@ -16,7 +18,8 @@ namespace curio::perception3d {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'U', 'R', 'I', 'O', 'O', 'B', 'J'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kOldestVersion = 1;
 constexpr std::size_t kHeader = 8 + 4 + 8;
 
 class Writer {
@@ -96,6 +99,68 @@ constexpr std::size_t kSiftRecord = (2 + 3 + kSiftDims) * sizeof(float);
 constexpr std::size_t kShotRecord = (3 + kShotDims) * sizeof(float);
 constexpr std::size_t kSurfaceRecord = 3 * sizeof(float) + 3;
 
+void PutView(Writer& w, const ObjectView& v) {
+  const Eigen::Matrix4d T = v.model_T_camera.matrix();
+  for (int i = 0; i < 16; ++i) w.Put(T.data()[i]);
+  w.Put(static_cast<std::uint32_t>(v.sift_points.size()));
+  for (std::size_t k = 0; k < v.sift_points.size(); ++k) {
+    w.PutFloats(v.sift_pixels[k].data(), 2);
+    w.PutFloats(v.sift_points[k].data(), 3);
+    w.PutFloats(v.sift.row(static_cast<Eigen::Index>(k)).data(), kSiftDims);
+  }
+  w.Put(static_cast<std::uint32_t>(v.shot_points.size()));
+  for (std::size_t k = 0; k < v.shot_points.size(); ++k) {
+    w.PutFloats(v.shot_points[k].data(), 3);
+    w.PutFloats(v.shot.row(static_cast<Eigen::Index>(k)).data(), kShotDims);
+  }
+  w.Put(static_cast<std::uint32_t>(v.surface.size()));
+  for (std::size_t k = 0; k < v.surface.size(); ++k) {
+    w.PutFloats(v.surface[k].data(), 3);
+    w.Put(v.surface_colors[k].r);
+    w.Put(v.surface_colors[k].g);
+    w.Put(v.surface_colors[k].b);
+  }
+}
+
+// One view record; `f` names it in messages ("views[3]").
+Status GetView(Reader& r, const std::string& path, const std::string& f, ObjectView& v) {
+  Eigen::Matrix4d T;
+  for (int i = 0; i < 16; ++i) CURIO_RETURN_IF_ERROR(r.Get(T.data()[i], f + ".pose"));
+  if (!T.allFinite()) return InvalidData(fmt::format("{}: corrupt model file: {}.pose is not finite", path, f));
+  v.model_T_camera.matrix() = T;
+  std::uint32_t n = 0;
+  CURIO_RETURN_IF_ERROR(r.GetCount(n, kSiftRecord, f + ".sift"));
+  v.sift_pixels.resize(n);
+  v.sift_points.resize(n);
+  v.sift.resize(n, kSiftDims);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    CURIO_RETURN_IF_ERROR(r.GetFloats(v.sift_pixels[k].data(), 2, f + ".sift"));
+    CURIO_RETURN_IF_ERROR(r.GetFloats(v.sift_points[k].data(), 3, f + ".sift"));
+    Eigen::Matrix<float, 1, kSiftDims> row;
+    CURIO_RETURN_IF_ERROR(r.GetFloats(row.data(), kSiftDims, f + ".sift"));
+    v.sift.row(k) = row;
+  }
+  CURIO_RETURN_IF_ERROR(r.GetCount(n, kShotRecord, f + ".shot"));
+  v.shot_points.resize(n);
+  v.shot.resize(n, kShotDims);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    CURIO_RETURN_IF_ERROR(r.GetFloats(v.shot_points[k].data(), 3, f + ".shot"));
+    Eigen::Matrix<float, 1, kShotDims> row;
+    CURIO_RETURN_IF_ERROR(r.GetFloats(row.data(), kShotDims, f + ".shot"));
+    v.shot.row(k) = row;
+  }
+  CURIO_RETURN_IF_ERROR(r.GetCount(n, kSurfaceRecord, f + ".surface"));
+  v.surface.resize(n);
+  v.surface_colors.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    CURIO_RETURN_IF_ERROR(r.GetFloats(v.surface[k].data(), 3, f + ".surface"));
+    CURIO_RETURN_IF_ERROR(r.Get(v.surface_colors[k].r, f + ".surface"));
+    CURIO_RETURN_IF_ERROR(r.Get(v.surface_colors[k].g, f + ".surface"));
+    CURIO_RETURN_IF_ERROR(r.Get(v.surface_colors[k].b, f + ".surface"));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status SaveObjectModel(const std::string& path, const ObjectModel& m) {
@@ -112,28 +177,9 @@ Status SaveObjectModel(const std::string& path, const ObjectModel& m) {
   w.Put(m.confidence_calibration.a);
   w.Put(m.confidence_calibration.b);
   w.Put(static_cast<std::uint8_t>(m.calibrated ? 1 : 0));
-  w.Put(static_cast<std::uint32_t>(m.views.size()));
-  for (const ObjectView& v : m.views) {
-    const Eigen::Matrix4d T = v.model_T_camera.matrix();
-    for (int i = 0; i < 16; ++i) w.Put(T.data()[i]);
-    w.Put(static_cast<std::uint32_t>(v.sift_points.size()));
-    for (std::size_t k = 0; k < v.sift_points.size(); ++k) {
-      w.PutFloats(v.sift_pixels[k].data(), 2);
-      w.PutFloats(v.sift_points[k].data(), 3);
-      w.PutFloats(v.sift.row(static_cast<Eigen::Index>(k)).data(), kSiftDims);
-    }
-    w.Put(static_cast<std::uint32_t>(v.shot_points.size()));
-    for (std::size_t k = 0; k < v.shot_points.size(); ++k) {
-      w.PutFloats(v.shot_points[k].data(), 3);
-      w.PutFloats(v.shot.row(static_cast<Eigen::Index>(k)).data(), kShotDims);
-    }
-    w.Put(static_cast<std::uint32_t>(v.surface.size()));
-    for (std::size_t k = 0; k < v.surface.size(); ++k) {
-      w.PutFloats(v.surface[k].data(), 3);
-      w.Put(v.surface_colors[k].r);
-      w.Put(v.surface_colors[k].g);
-      w.Put(v.surface_colors[k].b);
-    }
+  for (const auto* list : {&m.views, &m.unregistered}) {
+    w.Put(static_cast<std::uint32_t>(list->size()));
+    for (const ObjectView& v : *list) PutView(w, v);
   }
   const std::string& payload = w.str();
   Writer file;
@@ -154,9 +200,9 @@ Result<ObjectModel> LoadObjectModel(const std::string& path) {
   std::uint64_t size = 0;
   std::memcpy(&version, data.data() + 8, 4);
   std::memcpy(&size, data.data() + 12, 8);
-  if (version != kVersion) {
-    return Unsupported(fmt::format("{}: object model version {}; this curio reads version {}", path,
-                                   version, kVersion));
+  if (version < kOldestVersion || version > kVersion) {
+    return Unsupported(fmt::format("{}: object model version {}; this curio reads versions {} to {}",
+                                   path, version, kOldestVersion, kVersion));
   }
   if (size > data.size() - kHeader || data.size() - kHeader - size < 8) {
     return InvalidData(fmt::format("{}: truncated model file: header announces {} payload bytes, "
@@ -191,46 +237,16 @@ Result<ObjectModel> LoadObjectModel(const std::string& path) {
   if (Status s = m.intrinsics.Validate(); !s.ok()) {
     return InvalidData(fmt::format("{}: corrupt model file: {}", path, s.message()));
   }
-  std::uint32_t nviews = 0;
-  CURIO_RETURN_IF_ERROR(r.GetCount(nviews, 16 * sizeof(double) + 12, "views"));
-  for (std::uint32_t vi = 0; vi < nviews; ++vi) {
-    const std::string f = fmt::format("views[{}]", vi);
-    ObjectView v;
-    Eigen::Matrix4d T;
-    for (int i = 0; i < 16; ++i) CURIO_RETURN_IF_ERROR(r.Get(T.data()[i], f + ".pose"));
-    if (!T.allFinite()) return InvalidData(fmt::format("{}: corrupt model file: {}.pose is not finite", path, f));
-    v.model_T_camera.matrix() = T;
+  for (const char* name : {"views", "unregistered"}) {
+    if (version < 2 && std::string_view(name) == "unregistered") break;
+    std::vector<ObjectView>& list = std::string_view(name) == "views" ? m.views : m.unregistered;
     std::uint32_t n = 0;
-    CURIO_RETURN_IF_ERROR(r.GetCount(n, kSiftRecord, f + ".sift"));
-    v.sift_pixels.resize(n);
-    v.sift_points.resize(n);
-    v.sift.resize(n, kSiftDims);
-    for (std::uint32_t k = 0; k < n; ++k) {
-      CURIO_RETURN_IF_ERROR(r.GetFloats(v.sift_pixels[k].data(), 2, f + ".sift"));
-      CURIO_RETURN_IF_ERROR(r.GetFloats(v.sift_points[k].data(), 3, f + ".sift"));
-      Eigen::Matrix<float, 1, kSiftDims> row;
-      CURIO_RETURN_IF_ERROR(r.GetFloats(row.data(), kSiftDims, f + ".sift"));
-      v.sift.row(k) = row;
+    CURIO_RETURN_IF_ERROR(r.GetCount(n, 16 * sizeof(double) + 12, name));
+    for (std::uint32_t vi = 0; vi < n; ++vi) {
+      ObjectView v;
+      CURIO_RETURN_IF_ERROR(GetView(r, path, fmt::format("{}[{}]", name, vi), v));
+      list.push_back(std::move(v));
     }
-    CURIO_RETURN_IF_ERROR(r.GetCount(n, kShotRecord, f + ".shot"));
-    v.shot_points.resize(n);
-    v.shot.resize(n, kShotDims);
-    for (std::uint32_t k = 0; k < n; ++k) {
-      CURIO_RETURN_IF_ERROR(r.GetFloats(v.shot_points[k].data(), 3, f + ".shot"));
-      Eigen::Matrix<float, 1, kShotDims> row;
-      CURIO_RETURN_IF_ERROR(r.GetFloats(row.data(), kShotDims, f + ".shot"));
-      v.shot.row(k) = row;
-    }
-    CURIO_RETURN_IF_ERROR(r.GetCount(n, kSurfaceRecord, f + ".surface"));
-    v.surface.resize(n);
-    v.surface_colors.resize(n);
-    for (std::uint32_t k = 0; k < n; ++k) {
-      CURIO_RETURN_IF_ERROR(r.GetFloats(v.surface[k].data(), 3, f + ".surface"));
-      CURIO_RETURN_IF_ERROR(r.Get(v.surface_colors[k].r, f + ".surface"));
-      CURIO_RETURN_IF_ERROR(r.Get(v.surface_colors[k].g, f + ".surface"));
-      CURIO_RETURN_IF_ERROR(r.Get(v.surface_colors[k].b, f + ".surface"));
-    }
-    m.views.push_back(std::move(v));
   }
   if (!r.AtEnd()) {
     return InvalidData(fmt::format("{}: corrupt model file: {} unexpected bytes after the last view",

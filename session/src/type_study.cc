@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "curio/core/timer.h"
@@ -129,6 +130,13 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
     p3::ObjectModel model;
     model.label = names[o];
     double completeness = 0.0;
+    // Per model view and per unregistered view: (azimuth, step observed, step registered).
+    struct Seen {
+      double azimuth_deg;
+      int observed_at;
+      int registered_at;
+    };
+    std::vector<Seen> placed, waiting;
     for (int k = 0; k < nv; ++k) {
       const double az = LearnAzimuth(k);
       CURIO_ASSIGN_OR_RETURN(Observation obs, Observe(renderer, ids[o], az, options.seed, frame++));
@@ -137,11 +145,34 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
       TypeStudyStep s;
       s.object = names[o];
       s.azimuth_deg = az;
+      s.direction_error_deg = std::numeric_limits<double>::quiet_NaN();
       if (!added.ok()) {
         result.problems.push_back(
             fmt::format("{} at azimuth {}: {}", names[o], az, added.error().message()));
-      } else {
+      } else if (!added->registered) {
         s.alignment_inliers = added->alignment_inliers;
+        s.sift_inliers = added->sift_inliers;
+        s.add_view_time_s = added->time_s;
+        waiting.push_back({az, k + 1, 0});
+        result.problems.push_back(fmt::format("{} at azimuth {}: {}", names[o], az, added->why_unregistered));
+      } else {
+        placed.push_back({az, k + 1, k + 1});
+        for (int i : added->registered_from_pending) {
+          placed.push_back({waiting[static_cast<std::size_t>(i)].azimuth_deg,
+                            waiting[static_cast<std::size_t>(i)].observed_at, k + 1});
+        }
+        std::vector<Seen> still;
+        for (std::size_t i = 0; i < waiting.size(); ++i) {
+          if (std::find(added->registered_from_pending.begin(), added->registered_from_pending.end(),
+                        static_cast<int>(i)) == added->registered_from_pending.end()) {
+            still.push_back(waiting[i]);
+          }
+        }
+        waiting = std::move(still);
+        s.registered = true;
+        s.registered_later = static_cast<int>(added->registered_from_pending.size());
+        s.alignment_inliers = added->alignment_inliers;
+        s.sift_inliers = added->sift_inliers;
         s.ba_rms_before_px = added->bundle_adjustment.rms_before_px;
         s.ba_rms_after_px = added->bundle_adjustment.rms_after_px;
         s.ba_time_s = added->bundle_adjustment.time_s;
@@ -149,20 +180,38 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
         s.ba_cost_before = added->bundle_adjustment.cost_before;
         s.ba_cost_after = added->bundle_adjustment.cost_after;
         s.add_view_time_s = added->time_s;
-        const Eigen::Vector3d dir = model.views.back().ViewDirection();
+        const Eigen::Vector3d dir = model.views[static_cast<std::size_t>(added->view_index)].ViewDirection();
         s.direction_error_deg = DirectionErrorDeg(ids[o], az, LearnAzimuth(0), dir);
-        s.predicted_gain = before.views.empty()
-                               ? 0.0
-                               : p3::CompletenessWithView(options.completeness, before, dir) - completeness;
+        // g of the views this step adds (the new one and any it placed), predicted from the
+        // model before the step with the directions they were registered at: the tentative
+        // views of §2.4, one after another.
+        if (!before.views.empty()) {
+          p3::ObjectModel tentative = before;
+          tentative.unregistered.clear();
+          for (std::size_t v = before.views.size(); v < model.views.size(); ++v) {
+            p3::ObjectView future;
+            future.model_T_camera.translation() = model.views[v].ViewDirection();
+            tentative.views.push_back(std::move(future));
+          }
+          CURIO_ASSIGN_OR_RETURN(p3::CompletenessReport pred,
+                                 p3::AssessCompleteness(options.completeness, tentative));
+          s.predicted_gain = pred.completeness - completeness;
+        }
         CURIO_ASSIGN_OR_RETURN(p3::CompletenessReport rep,
                                p3::AssessCompleteness(options.completeness, model));
         if (before.views.empty()) s.predicted_gain = rep.completeness;
         completeness = rep.completeness;
       }
       s.views = static_cast<int>(model.views.size());
+      s.unregistered = static_cast<int>(model.unregistered.size());
       s.completeness = completeness;
       result.steps.push_back(s);
       history[o].push_back(model);
+    }
+    for (std::size_t v = 0; v < placed.size() && v < model.views.size(); ++v) {
+      result.final_views.push_back(
+          {names[o], placed[v].azimuth_deg, placed[v].observed_at, placed[v].registered_at,
+           DirectionErrorDeg(ids[o], placed[v].azimuth_deg, LearnAzimuth(0), model.views[v].ViewDirection())});
     }
   }
 
@@ -280,16 +329,28 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
 
 std::string TypeStudyCsv(const TypeStudyResult& r) {
   std::string out =
-      "object,views,azimuth_deg,completeness,predicted_gain,detection,measured_gain,"
-      "alignment_inliers,direction_error_deg,ba_observations,ba_rms_before_px,ba_rms_after_px,ba_cost_before,ba_cost_after,"
-      "ba_time_ms,add_view_ms\n";
+      "object,views,azimuth_deg,registered,registered_later,unregistered,completeness,predicted_gain,"
+      "detection,measured_gain,alignment_inliers,sift_inliers,direction_error_deg,ba_observations,"
+      "ba_rms_before_px,ba_rms_after_px,ba_cost_before,ba_cost_after,ba_time_ms,add_view_ms\n";
   for (const TypeStudyStep& s : r.steps) {
-    out += fmt::format("{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{:.1f},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
-                       s.object, s.views, s.azimuth_deg, s.completeness, s.predicted_gain,
-                       s.detection, s.measured_gain, s.alignment_inliers, s.direction_error_deg,
+    // An unregistered view has no direction: the field stays empty.
+    const std::string dir = std::isnan(s.direction_error_deg) ? "" : fmt::format("{:.1f}", s.direction_error_deg);
+    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
+                       s.object, s.views, s.azimuth_deg, s.registered ? 1 : 0, s.registered_later,
+                       s.unregistered, s.completeness, s.predicted_gain,
+                       s.detection, s.measured_gain, s.alignment_inliers, s.sift_inliers, dir,
                        s.ba_observations,
                        s.ba_rms_before_px, s.ba_rms_after_px, s.ba_cost_before, s.ba_cost_after,
                        1e3 * s.ba_time_s, 1e3 * s.add_view_time_s);
+  }
+  return out;
+}
+
+std::string TypeStudyViewsCsv(const TypeStudyResult& r) {
+  std::string out = "object,azimuth_deg,observed_at,registered_at,direction_error_deg\n";
+  for (const TypeStudyView& v : r.final_views) {
+    out += fmt::format("{},{},{},{},{:.1f}\n", v.object, v.azimuth_deg, v.observed_at, v.registered_at,
+                       v.direction_error_deg);
   }
   return out;
 }

@@ -88,6 +88,12 @@ Status TypeModelWorld::LearnView(const std::string& object, const std::string& t
   auto added = p3::AddView(options_.model, p3::ObjectObservation{&cloud, mask, camera.intrinsics},
                            e.model);
   if (!added.ok()) return added.error();
+  if (!added->registered) {
+    // The model keeps the view for later (AddView); the action still failed to add knowledge.
+    const std::string why = added->why_unregistered;
+    models_[object] = std::move(e);
+    return FailedPrecondition(why);
+  }
   if (fresh) e.base_R_model0 = e.base_R_model0 * e.model.views.front().model_T_camera.linear().transpose();
   e.cached.reset();
   e.cached_views = -1;

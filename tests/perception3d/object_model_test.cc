@@ -257,7 +257,11 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
   CompletenessOptions co;
   std::vector<double> completeness = {0.0};
   std::vector<double> predicted_gain;
-  for (double az : {0.0, 30.0, 60.0, 90.0, 120.0, 150.0, 180.0, 210.0, 240.0, 270.0, 300.0, 330.0}) {
+  // 15° steps: registration needs the print of neighbouring views to agree (AddView), which
+  // this box's patches give at 15° but not always at 30°.
+  std::vector<double> azimuths;
+  for (int k = 0; k < 24; ++k) azimuths.push_back(15.0 * k);
+  for (double az : azimuths) {
     if (!model.views.empty()) {
       // The gain predicted for the view about to be learned, from the model before learning it.
       const Eigen::Vector3d dir_model =
@@ -271,6 +275,7 @@ TEST_F(ObjectModelSynthetic, CompletenessRisesWithEachViewAndSaturates) {
     OrganizedCloud view = RenderBox(*box_, az, 30);
     auto r = AddView(o, ObjectObservation{&view, {}, Kinect()}, model);
     ASSERT_TRUE(r.ok()) << "azimuth " << az << ": " << r.error();
+    if (!r->registered) std::cout << "azimuth " << az << ": " << r->why_unregistered << "\n";
     auto rep = AssessCompleteness(co, model);
     ASSERT_TRUE(rep.ok());
     completeness.push_back(rep->completeness);
@@ -326,9 +331,12 @@ TEST_F(ObjectModelSynthetic, CalibratedConfidenceMapsHeldOutViewsSensibly) {
   ObjectModel model;
   model.label = "box";
   const ObjectModelOptions o = FastOptions();
-  for (double az : {0.0, 45.0}) {
+  // 15° steps: each view's print places it (AddView registers a textured view by SIFT only).
+  for (double az : {0.0, 15.0, 30.0, 45.0}) {
     OrganizedCloud view = RenderBox(*box_, az, 30);
-    ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok()) << az;
+    auto added = AddView(o, ObjectObservation{&view, {}, Kinect()}, model);
+    ASSERT_TRUE(added.ok()) << az;
+    ASSERT_TRUE(added->registered) << az << ": " << added->why_unregistered;
   }
   // Another known object (a box of the same size with another print) is what must not match.
   const TexturedBox known = MakeBox(5);
@@ -384,6 +392,34 @@ TEST_F(ObjectModelSynthetic, SaveLoadGivesIdenticalRecognition) {
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a->detections[0].inliers, b->detections[0].inliers);
   EXPECT_EQ(a->detections[0].camera_T_model.matrix(), b->detections[0].camera_T_model.matrix());
+}
+
+TEST_F(ObjectModelSynthetic, ViewWhosePrintDisagreesIsKeptUnregisteredNotStackedByShape) {
+  // A box of the same size with another print, seen from the same side: its shape fits the model
+  // under several turns (SHOT alone would place it), its print under none.
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  OrganizedCloud view = RenderBox(*box_, 0, 30);
+  ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok());
+  const TexturedBox other = MakeBox(5);
+  OrganizedCloud other_view = RenderPoints(other.points, other.colors, CameraTWorld(0, 30), Kinect(), 640, 480);
+  auto added = AddView(o, ObjectObservation{&other_view, {}, Kinect()}, model);
+  ASSERT_TRUE(added.ok()) << added.error();
+  EXPECT_FALSE(added->registered);
+  EXPECT_NE(added->why_unregistered.find("the print does not place the view"), std::string::npos)
+      << added->why_unregistered;
+  EXPECT_EQ(model.views.size(), 1u);
+  ASSERT_EQ(model.unregistered.size(), 1u);
+  // The waiting view survives a save and load (model file version 2).
+  const std::string path = std::string(CURIO_TEST_OUTPUT_DIR) + "/waiting.model";
+  ASSERT_TRUE(SaveObjectModel(path, model).ok());
+  auto loaded = LoadObjectModel(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error();
+  EXPECT_EQ(loaded->views.size(), 1u);
+  ASSERT_EQ(loaded->unregistered.size(), 1u);
+  EXPECT_EQ(loaded->unregistered[0].sift, model.unregistered[0].sift);
+  EXPECT_EQ(loaded->unregistered[0].surface, model.unregistered[0].surface);
 }
 
 // One saved model file per test case (cases run in parallel processes).

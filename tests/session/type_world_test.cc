@@ -16,6 +16,7 @@
 #include "curio/agent/dialogue_interpreter.h"
 #include "curio/agent/kde_models.h"
 #include "curio/agent/trace.h"
+#include "curio/session/type_study.h"
 
 namespace curio::session {
 namespace {
@@ -112,6 +113,43 @@ TEST(TypeModelWorld, WithoutViewRequestsTheRunIsTheInnerWorldsRun) {
   EXPECT_EQ(plain.trace, wrapped.trace);
   EXPECT_EQ(plain.trace.find("askToShow"), std::string::npos);
   EXPECT_FALSE(wrapped.views.empty());  // the models did learn their first views
+}
+
+// Issue 11: views of a printed can and mug (rotationally symmetric shapes) must register where
+// the renderer turned them. Before the print was required for registration, a 45° turn with too
+// few SIFT matches fell back to colour SHOT, which any turn about the axis fits: views landed
+// 32–116° off (can) and 35–112° off (mug) and piled onto one another.
+TEST(TypeRegistration, TexturedCylindersRegisterWithinTenDegreesOfTheRenderersTruth) {
+  TypeStudyOptions o;
+  o.objects = {"coke can", "mug"};
+  o.max_views = 12;  // azimuths 0, 45, ..., 315, then 22.5, 67.5, 112.5, 157.5
+  o.test_views = 1;
+  o.calibrate = false;
+  auto r = RunTypeStudy(o);
+  ASSERT_TRUE(r.ok()) << r.error();
+  std::cout << TypeStudyCsv(*r) << TypeStudyViewsCsv(*r);
+  std::map<std::string, int> registered;
+  for (const TypeStudyView& v : r->final_views) {
+    ++registered[v.object];
+    EXPECT_LT(v.direction_error_deg, 10.0) << v.object << " view at " << v.azimuth_deg << " deg";
+  }
+  for (const TypeStudyStep& s : r->steps) {
+    if (s.registered) {
+      EXPECT_LT(s.direction_error_deg, 10.0) << s.object << " at " << s.azimuth_deg;
+    }
+  }
+  // A refused view is kept for later, not stacked: views + waiting = observations so far.
+  for (const std::string& object : o.objects) {
+    int seen = 0;
+    for (const TypeStudyStep& s : r->steps) {
+      if (s.object != object) continue;
+      ++seen;
+      EXPECT_EQ(s.views + s.unregistered, seen) << object << " at " << s.azimuth_deg;
+    }
+  }
+  // The 22.5° views bridge the 45° ring: waiting views are placed once a neighbour is registered.
+  EXPECT_GE(registered["coke can"], 4);
+  EXPECT_GE(registered["mug"], 8);
 }
 
 TEST(TypeWorldOptions, ValidateNamesTheField) {

@@ -64,6 +64,11 @@ struct ObjectModel {
   std::string label;
   CameraIntrinsics intrinsics;
   std::vector<ObjectView> views;
+  /// Views that could not be registered yet (the print did not confirm any pose), each in its
+  /// own camera frame (model_T_camera = identity). AddView retries them after every view it
+  /// registers, so a later view between them and the model bridges the gap. Recognition and
+  /// the self-knowledge use only `views`.
+  std::vector<ObjectView> unregistered;
   /// p(o_j|θ) as a function of cos(angle between θ and view j's direction).
   Logistic view_success;
   /// p(o|c): calibrated observed detection success given the raw confidence.
@@ -121,19 +126,29 @@ struct BundleAdjustmentSummary {
 };
 
 struct AddViewResult {
-  int view_index = -1;
+  /// False when the view was kept in `ObjectModel::unregistered` instead (see AddView).
+  bool registered = false;
+  std::string why_unregistered;  // the refusal, when !registered
+  int view_index = -1;           // in `views` when registered, else in `unregistered`
   int sift_features = 0;
   int shot_features = 0;
-  int alignment_inliers = 0;  // 0 for the first view.
+  int alignment_inliers = 0;     // 0 for the first view.
+  int sift_inliers = 0;          // SIFT matches that agree with the chosen pose
+  /// Earlier unregistered views that this view made registrable, as indices into `unregistered`
+  /// as it was before the call; they were appended to `views` after this view, in this order.
+  std::vector<int> registered_from_pending;
   BundleAdjustmentSummary bundle_adjustment;
   double time_s = 0.0;
 };
 
 /// Adds one observed view to `model` (the first view defines the model frame: origin at the
-/// object's centroid, axes of the camera). Later views are aligned to the model by RANSAC on SIFT
-/// and SHOT matches, then all views are refined by bundle adjustment. Fails with InvalidData
-/// when the mask is empty or the view has too few features, and FailedPrecondition when a
-/// later view cannot be aligned (fewer than min_inliers consistent matches).
+/// object's centroid, axes of the camera). Later views are aligned to the model by RANSAC on
+/// SIFT matches; SHOT alone decides only for a view with little texture (plain objects). On a
+/// textured view a SHOT-only pose is refused: local shape does not tell the turns of a
+/// rotationally symmetric object apart (a can, a square box), so such poses stack views in the
+/// wrong place. A refused view is kept in `model.unregistered` (registered = false) and retried
+/// whenever a later view is registered. After a registration all views are refined by bundle
+/// adjustment. Fails with InvalidData when the mask is empty or the view has too few features.
 Result<AddViewResult> AddView(const ObjectModelOptions& options, const ObjectObservation& view,
                               ObjectModel& model);
 

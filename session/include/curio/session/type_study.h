@@ -48,13 +48,27 @@ struct TypeStudyStep {
   double detection = 0.0;       // share of test views where its own model finds it
   double measured_gain = 0.0;   // detection_n - detection_{n-1}
   int alignment_inliers = 0;
+  int sift_inliers = 0;         // SIFT matches agreeing with the registration pose
+  bool registered = false;      // false: kept unregistered (AddView), maybe placed later
+  int registered_later = 0;     // earlier unregistered views this view made registrable
+  int unregistered = 0;         // views still unregistered after this step
   /// Angle between the view's registered direction (model frame, after bundle adjustment) and
   /// its true direction (from the known turn of the object): how well registration placed it.
+  /// NaN when the view was not registered at this step.
   double direction_error_deg = 0.0;
   double ba_rms_before_px = 0.0, ba_rms_after_px = 0.0, ba_time_s = 0.0;
   double ba_cost_before = 0.0, ba_cost_after = 0.0;  // the robust RGB-D objective
   int ba_observations = 0;
   double add_view_time_s = 0.0;
+};
+
+/// One registered view of an object's final model (after all bundle adjustments).
+struct TypeStudyView {
+  std::string object;
+  double azimuth_deg = 0.0;
+  int observed_at = 0;    // the step (1-based) whose observation this view is
+  int registered_at = 0;  // the step at which it was registered (later when it waited)
+  double direction_error_deg = 0.0;  // final, as TypeStudyStep::direction_error_deg
 };
 
 /// One object's final model after calibration.
@@ -79,6 +93,7 @@ struct CalibrationCheck {
 
 struct TypeStudyResult {
   std::vector<TypeStudyStep> steps;       // object-major, views 1..max_views
+  std::vector<TypeStudyView> final_views; // object-major, in model order
   std::vector<double> accuracy;           // [n-1]: recognition accuracy with n views per model
   std::vector<double> recognition_time_s; // [n-1]: median time of one recognition (all models)
   double gain_correlation = 0.0;          // Pearson r of predicted vs measured gain, views >= 2
@@ -94,5 +109,7 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options);
 
 /// The steps as CSV (header line, one row per step).
 std::string TypeStudyCsv(const TypeStudyResult& result);
+/// The final models' views as CSV (header line, one row per registered view).
+std::string TypeStudyViewsCsv(const TypeStudyResult& result);
 
 }  // namespace curio::session
