@@ -53,6 +53,12 @@ void BindLearner(CommandRegistry& registry, CLI::App* sub, KdeState& s) {
                      {"diagonal", kde::BandwidthMethod::kDiagonal}},
                     "plug-in bandwidth: exact (published) or diagonal (Maggot v3.4)",
                     "bandwidth_method");
+  registry.BindEnum(sub, "--pilot", s.learner.kde.bandwidth_pilot,
+                    {{"two-stage", kde::BandwidthPilot::kTwoStage},
+                     {"normal-reference", kde::BandwidthPilot::kNormalReference}},
+                    "pilot of the plug-in bandwidth: two-stage (Wand & Jones 1995) or "
+                    "normal-reference (Kristan et al. 2011 eq. 15)",
+                    "bandwidth_pilot");
   registry.BindFlag(sub, "--reconstructive", s.reconstructive,
                     "oKDE compression instead of odKDE", "reconstructive");
   registry.BindFlag(sub, "--feature-selection", s.learner.feature_selection,

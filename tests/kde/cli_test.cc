@@ -227,6 +227,21 @@ TEST(kde_CliErrors, UsageErrorsExit64) {
   EXPECT_NE(r.err.find("OnlineKdeOptions::forgetting = 1.5; must be in (0, 1]"), std::string::npos)
       << r.err;
   EXPECT_EQ(Curio({"kde", "fit", data, "--bandwidth", "wide"}).code, 64);
+  EXPECT_EQ(Curio({"kde", "fit", data, "--pilot", "silverman"}).code, 64);
+}
+
+TEST(kde_CliOptions, PilotReachesTheLearnerAndTheModel) {
+  const std::string data = WriteTwoClassCsv("pilot.csv", 20);
+  for (const std::string pilot : {"normal-reference", "two-stage"}) {
+    const std::string model = Out("pilot-" + pilot + ".model");
+    const Outcome r = Curio({"--json", "kde", "fit", data, "--pilot", pilot, "--model", model});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string stored = pilot == "two-stage" ? "two_stage" : "normal_reference";
+    EXPECT_EQ(Doc(r)["options"]["bandwidth_pilot"], pilot) << r.out;
+    const Result<std::string> text = ReadFile(model);
+    ASSERT_TRUE(text.ok());
+    EXPECT_NE(text->find("\"bandwidth_pilot\": \"" + stored + "\""), std::string::npos);
+  }
 }
 
 TEST(kde_CliErrors, ModelAndDataDimensionMismatchExits65) {
