@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <numbers>
 
@@ -469,6 +470,29 @@ TEST(ObjectModelFile, NewerVersionIsUnsupported) {
   bytes[8] = 9;  // the version word follows the 8-byte magic
   ASSERT_TRUE(WriteFileAtomically(path, bytes).ok());
   EXPECT_EQ(LoadObjectModel(path).error().code(), StatusCode::kUnsupported);
+}
+
+TEST(ObjectModelFile, VersionOneFileWithoutUnregisteredViewsIsStillRead) {
+  // A version 1 file is a version 2 file without the trailing count of unregistered views.
+  const std::string path = SavedModel("version1");
+  std::string bytes = *ReadFile(path);
+  std::uint64_t size = 0;
+  std::memcpy(&size, bytes.data() + 12, 8);
+  const std::string payload = bytes.substr(20, size - 4);
+  ASSERT_EQ(bytes.substr(20 + size - 4, 4), std::string(4, '\0'));  // no unregistered view
+  const std::uint32_t version = 1;
+  const std::uint64_t new_size = payload.size();
+  const std::uint64_t checksum = Fnv1a64(payload);
+  std::string v1 = bytes.substr(0, 8);
+  v1.append(reinterpret_cast<const char*>(&version), 4);
+  v1.append(reinterpret_cast<const char*>(&new_size), 8);
+  v1 += payload;
+  v1.append(reinterpret_cast<const char*>(&checksum), 8);
+  ASSERT_TRUE(WriteFileAtomically(path, v1).ok());
+  auto old = LoadObjectModel(path);
+  ASSERT_TRUE(old.ok()) << old.error();
+  EXPECT_EQ(old->views.size(), 1u);
+  EXPECT_TRUE(old->unregistered.empty());
 }
 
 TEST(ObjectModelFile, MissingFileIsNotFound) {
