@@ -33,6 +33,12 @@ struct Recognition {
   double gain = 0.0;
   double uncertainty = 1.0;  // normalised Gini of the posterior incl. unknown (0 = certain)
   double top_samples = 0.0;  // samples the top value's model was learned from
+  /// Another concept of the object implies the top value and the robot may learn it alone
+  /// (policy.h Corroborate; off unless Thresholds::corroborate).
+  bool corroborated = false;
+  /// Type only: the objects of the top type so far had one value of every other concept the
+  /// object has features for, so the tutor's word on the type may corroborate them (Corroborate).
+  bool settles = false;
   /// The top value and its probability; ("", 0) when nothing is known.
   std::pair<std::string, double> Top() const {
     return ranked.empty() ? std::pair<std::string, double>{"", 0.0} : ranked.front();
@@ -57,6 +63,7 @@ struct ObjectState {
   std::map<std::string, std::string> told;                // per concept: value the tutor gave
   std::map<std::string, std::set<std::string>> rejected;  // per concept: values the tutor denied
   std::set<std::string> learned;    // concepts whose models took this object's features
+  std::map<std::string, std::string> labels;  // per concept: the value learned from this object
   std::set<std::string> unlearned;  // "concept=value" corrections already applied
   double last_seen = 0.0;
   /// The world's view-based model of this object's type, once the type is known and the world
