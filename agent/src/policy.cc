@@ -64,6 +64,131 @@ Certainty AnswerCertainty(const Thresholds& t, const std::string& concept_name, 
   return Certainty::kUnknown;
 }
 
+bool AutonomousOk(const Recognition& r, const std::string& c, const Thresholds& t) {
+  if (r.corroborated) return true;
+  const double p = r.Top().second;
+  return p >= t.Autonomous(c) && r.uncertainty <= t.autonomous_uncertainty &&
+         r.ranked.size() >= 2 && r.top_samples >= 2.0;
+}
+
+namespace {
+// The value o has for concept c: the tutor's word, else what its models learned from it.
+const std::string* LabelOf(const ObjectState& o, const std::string& c) {
+  auto told = o.told.find(c);
+  if (told != o.told.end()) return &told->second;
+  auto label = o.labels.find(c);
+  return label == o.labels.end() ? nullptr : &label->second;
+}
+
+// The top value of o's recognition of c when it is at least `p_min`, above "unknown" and not
+// denied by the tutor; nullptr otherwise.
+const std::string* RecognisedTop(const ObjectState& o, const std::string& c, double p_min) {
+  auto rec = o.recognition.find(c);
+  if (rec == o.recognition.end() || rec->second.ranked.empty()) return nullptr;
+  const auto& [v, p] = rec->second.ranked.front();
+  if (p < p_min || rec->second.unknown > p) return nullptr;
+  auto rej = o.rejected.find(c);
+  if (rej != o.rejected.end() && rej->second.contains(v)) return nullptr;
+  return &v;
+}
+
+// The single value the objects of one type had for a concept; nullptr when none was labelled or
+// they disagree.
+const std::string* SingleValue(const TypeProfiles& profiles,
+                               const std::string& type,
+                               const std::string& c) {
+  auto tp = profiles.find(type);
+  if (tp == profiles.end()) return nullptr;
+  auto cp = tp->second.find(c);
+  if (cp == tp->second.end() || cp->second.size() != 1) return nullptr;
+  return &cp->second.begin()->first;
+}
+}  // namespace
+
+TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
+                                 const Thresholds& t,
+                                 const std::string& except) {
+  TypeProfiles out;
+  for (const ObjectState& o : objects) {
+    if (o.id == except) continue;
+    const std::string* type = LabelOf(o, "type");
+    if (type == nullptr) continue;
+    for (const std::string& c : Concepts()) {
+      if (c == "type") continue;
+      const std::string* v = LabelOf(o, c);
+      // A value the robot did not learn from o (George learns nothing in the band between
+      // "certain enough" and "worth a question") is what it believes with certainty.
+      if (v == nullptr) v = RecognisedTop(o, c, t.Certain(c));
+      if (v != nullptr) ++out[*type][c][*v];
+    }
+  }
+  return out;
+}
+
+void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds& t) {
+  for (auto& [c, r] : o.recognition) r.corroborated = r.settles = false;
+  if (!t.corroborate) return;
+  // o's type established without its colour or shape: the tutor's word, or a recognition that
+  // is certain enough on its own (computed before any corroboration is set below).
+  const std::string* type = nullptr;
+  auto trec = o.recognition.find("type");
+  if (auto told = o.told.find("type"); told != o.told.end()) {
+    type = &told->second;
+  } else if (trec != o.recognition.end() && AutonomousOk(trec->second, "type", t)) {
+    type = RecognisedTop(o, "type", t.Polar("type"));
+  }
+  for (auto& [c, r] : o.recognition) {
+    const std::string* top = RecognisedTop(o, c, t.Polar(c));
+    if (top == nullptr) continue;
+    if (c != "type") {
+      const std::string* implied = type == nullptr ? nullptr : SingleValue(profiles, *type, c);
+      r.corroborated = implied != nullptr && *implied == *top;
+      continue;
+    }
+    bool settles = true;
+    for (const std::string& other : Concepts())
+      if (other != "type" && o.features.contains(other))
+        settles = settles && SingleValue(profiles, *top, other) != nullptr;
+    r.settles = settles && !o.told.contains("type");
+    // A one-sample type model: George's condition but for the sample count, and the object's
+    // colour and shape must be those of every object of that type so far.
+    const double p = r.Top().second;
+    if (!(p >= t.Autonomous(c) && r.uncertainty <= t.autonomous_uncertainty &&
+          r.ranked.size() >= 2 && r.top_samples < 2.0))
+      continue;
+    int checked = 0;
+    bool agree = true;
+    for (const std::string& other : Concepts()) {
+      if (other == "type" || !o.features.contains(other)) continue;
+      const std::string* expected = SingleValue(profiles, *top, other);  // null: none or several
+      auto told = o.told.find(other);
+      const std::string* seen = told != o.told.end() ? &told->second
+                                                     : RecognisedTop(o, other, t.Certain(other));
+      ++checked;
+      agree = agree && expected != nullptr && seen != nullptr && *seen == *expected;
+    }
+    // And another known type must look the same (same colour and shape): only then has the type
+    // model had to tell T from a type that colour and shape cannot, so its P >= 0.98 says more
+    // than they do. Alone in its class, T would take in any not-yet-named type of that colour
+    // and shape (seed 1, 5 runs without this rule: 16 wrong type labels, all of types the
+    // tutor had not yet named, e.g. pepsi cans learned as mugs).
+    bool rival = false;
+    for (const auto& entry : profiles) {
+      const std::string& u = entry.first;
+      if (u == *top) continue;
+      bool same = true;
+      for (const std::string& other : Concepts()) {
+        if (other == "type" || !o.features.contains(other)) continue;
+        const std::string* a = SingleValue(profiles, u, other);
+        const std::string* b = SingleValue(profiles, *top, other);
+        same = same && a != nullptr && b != nullptr && *a == *b;
+      }
+      rival = rival || same;
+    }
+    r.corroborated = checked > 0 && agree && rival;
+  }
+}
+
 std::vector<Description> UniqueDescriptions(const ObjectState& target,
                                             const std::vector<const ObjectState*>& candidates,
                                             const std::string& asked_concept,

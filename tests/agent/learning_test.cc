@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Measurement and aggregation of the learning curves (agent/learning.h) against hand-computed
-// values.
+// values, and the cross-concept consistency that lets the robot learn alone (policy.h).
 #include "curio/agent/learning.h"
 
 #include <cmath>
@@ -200,6 +200,208 @@ TEST(agent_Learning, ModeNames) {
   for (auto m : {TeachingMode::kTutorDriven, TeachingMode::kTutorAssisted, TeachingMode::kAutonomous})
     EXPECT_EQ(*ParseTeachingMode(TeachingModeName(m)), m);
   EXPECT_FALSE(ParseTeachingMode("driven").ok());
+}
+
+// ---- cross-concept consistency (policy.h AutonomousOk, Corroborate) ---------------------------
+
+Recognition Rec(std::vector<std::pair<std::string, double>> ranked,
+                double uncertainty = 0.3,
+                double top_samples = 5.0) {
+  Recognition r;
+  r.ranked = std::move(ranked);
+  r.unknown = 0.0;
+  r.uncertainty = uncertainty;
+  r.top_samples = top_samples;
+  return r;
+}
+
+// An object the robot was taught: the tutor's type and the colour and shape it learned.
+ObjectState Known(const std::string& id,
+                  const std::string& type,
+                  const std::string& colour,
+                  const std::string& shape) {
+  ObjectState o;
+  o.id = id;
+  o.told["type"] = type;
+  o.labels["colour"] = colour;
+  o.labels["shape"] = shape;
+  return o;
+}
+
+// A new object: features and recognitions of the given concepts.
+ObjectState Seen(std::map<std::string, Recognition> rec) {
+  ObjectState o;
+  o.id = "new";
+  for (const auto& [c, r] : rec) o.features[c] = {0.0};
+  o.recognition = std::move(rec);
+  return o;
+}
+
+Thresholds On() {
+  Thresholds t;
+  t.corroborate = true;
+  return t;
+}
+
+// A second coke can: one coke can sample so far, recognised at P = 0.999.
+Recognition OneSampleCoke() { return Rec({{"coke can", 0.999}, {"apple", 0.001}}, 0.002, 1.0); }
+
+TEST(agent_Learning, AutonomousOkIsGeorgesConditionOrCorroboration) {
+  const Thresholds t;
+  Recognition r = Rec({{"red", 0.97}, {"orange", 0.03}}, 0.005, 3.0);
+  EXPECT_TRUE(AutonomousOk(r, "colour", t));
+  EXPECT_FALSE(AutonomousOk(r, "type", t));  // type needs 0.98
+  r.top_samples = 1.0;                       // one sample: not calibrated
+  EXPECT_FALSE(AutonomousOk(r, "colour", t));
+  r.corroborated = true;
+  EXPECT_TRUE(AutonomousOk(r, "colour", t));
+  Recognition one = Rec({{"red", 0.99}}, 0.005, 3.0);  // a one-value model
+  EXPECT_FALSE(AutonomousOk(one, "colour", t));
+  Recognition vague = Rec({{"red", 0.99}, {"orange", 0.01}}, 0.05, 3.0);
+  EXPECT_FALSE(AutonomousOk(vague, "colour", t));  // above George's 0.01
+}
+
+TEST(agent_Learning, ProfilesCountWhatEachTypeWasLabelledWith) {
+  const Thresholds t = On();
+  std::vector<ObjectState> objects = {Known("s1", "coke can", "red", "compact"),
+                                      Known("s2", "coke can", "red", "compact"),
+                                      Known("s3", "banana", "yellow", "elongated")};
+  // s4: type learned, colour not (in George's no-question band) but recognised as certain.
+  ObjectState s4 = Seen({{"colour", Rec({{"orange", 0.8}, {"red", 0.2}})},
+                         {"shape", Rec({{"compact", 0.7}, {"elongated", 0.3}})}});
+  s4.id = "s4";
+  s4.labels["type"] = "orange";
+  objects.push_back(s4);
+  const TypeProfiles p = LearnedTypeProfiles(objects, t);
+  EXPECT_EQ(p.at("coke can").at("colour").at("red"), 2);
+  EXPECT_EQ(p.at("banana").at("shape").at("elongated"), 1);
+  EXPECT_EQ(p.at("orange").at("colour").at("orange"), 1);
+  EXPECT_FALSE(p.at("orange").contains("shape"));  // 0.7 < Certain 0.75: not believed
+  const TypeProfiles without = LearnedTypeProfiles(objects, t, "s1");
+  EXPECT_EQ(without.at("coke can").at("colour").at("red"), 1);
+}
+
+TEST(agent_Learning, ColourIsCorroboratedByATypeTheTutorNamed) {
+  const Thresholds t = On();
+  const TypeProfiles p = LearnedTypeProfiles({Known("s1", "coke can", "red", "compact")}, t);
+  ObjectState o = Seen({{"colour", Rec({{"red", 0.6}, {"orange", 0.4}})}});
+  o.told["type"] = "coke can";
+  Corroborate(o, p, t);
+  EXPECT_TRUE(o.recognition.at("colour").corroborated);
+  EXPECT_TRUE(AutonomousOk(o.recognition.at("colour"), "colour", t));
+  // Off (George, eval table5): nothing is corroborated.
+  Corroborate(o, p, Thresholds{});
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  // The colour model's top must be the implied value, at least at the polar threshold.
+  o.recognition["colour"] = Rec({{"orange", 0.6}, {"red", 0.4}});
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  o.recognition["colour"] = Rec({{"red", 0.45}, {"orange", 0.35}, {"yellow", 0.2}});
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  // A denied value, or a new type (no profile), corroborates nothing.
+  o.recognition["colour"] = Rec({{"red", 0.6}, {"orange", 0.4}});
+  o.rejected["colour"].insert("red");
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  o.rejected.clear();
+  o.told["type"] = "apple";
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+}
+
+TEST(agent_Learning, ColourIsNotCorroboratedByTypesThatDisagreeOrAreNotEstablished) {
+  const Thresholds t = On();
+  // Two coke cans labelled with different colours: no single colour of coke cans.
+  TypeProfiles p = LearnedTypeProfiles(
+      {Known("s1", "coke can", "red", "compact"), Known("s2", "coke can", "orange", "compact")}, t);
+  ObjectState o = Seen({{"colour", Rec({{"red", 0.9}, {"orange", 0.1}})}});
+  o.told["type"] = "coke can";
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  // The type recognised, not told: it must be certain on its own (two samples), not from a
+  // one-sample model.
+  p = LearnedTypeProfiles({Known("s1", "coke can", "red", "compact")}, t);
+  o.told.clear();
+  o.recognition["type"] = Rec({{"coke can", 0.999}, {"apple", 0.001}}, 0.002, 2.0);
+  Corroborate(o, p, t);
+  EXPECT_TRUE(o.recognition.at("colour").corroborated);
+  o.recognition["type"] = OneSampleCoke();
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+}
+
+TEST(agent_Learning, OneSampleTypeIsCorroboratedByColourAndShape) {
+  const Thresholds t = On();
+  // The coke can and a rival of the same colour and shape, the apple.
+  const TypeProfiles p = LearnedTypeProfiles(
+      {Known("s1", "coke can", "red", "compact"), Known("s2", "apple", "red", "compact")}, t);
+  ObjectState o = Seen({{"colour", Rec({{"red", 0.8}, {"orange", 0.2}})},
+                        {"shape", Rec({{"compact", 0.9}, {"elongated", 0.1}})},
+                        {"type", OneSampleCoke()}});
+  Corroborate(o, p, t);
+  EXPECT_TRUE(o.recognition.at("type").corroborated);
+  EXPECT_TRUE(AutonomousOk(o.recognition.at("type"), "type", t));
+  // Without the rival the coke can is the only red compact type known: an apple the tutor has
+  // not named yet would look the same to colour and shape, so the robot asks.
+  Corroborate(o, LearnedTypeProfiles({Known("s1", "coke can", "red", "compact"),
+                                      Known("s3", "ketchup bottle", "red", "elongated")}, t), t);
+  EXPECT_FALSE(o.recognition.at("type").corroborated);
+  // The colour is not corroborated by that type (one sample: not established without colour).
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  // A ketchup bottle recognised as the coke can: elongated, caught.
+  o.recognition["shape"] = Rec({{"elongated", 0.9}, {"compact", 0.1}});
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("type").corroborated);
+  // Shape only believed (0.7 < Certain 0.75): not checked, so not corroborated.
+  o.recognition["shape"] = Rec({{"compact", 0.7}, {"elongated", 0.3}});
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("type").corroborated);
+  // The tutor's word counts as seen.
+  o.told["shape"] = "compact";
+  Corroborate(o, p, t);
+  EXPECT_TRUE(o.recognition.at("type").corroborated);
+  // A type known from nothing but this object: no profile, nothing to check.
+  Corroborate(o, LearnedTypeProfiles({}, t), t);
+  EXPECT_FALSE(o.recognition.at("type").corroborated);
+  // Not George's posterior condition (P < 0.98): corroboration does not lower it.
+  o.recognition["type"] = Rec({{"coke can", 0.95}, {"apple", 0.05}}, 0.002, 1.0);
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("type").corroborated);
+}
+
+TEST(agent_Learning, ATypeWithOneColourAndShapeSettlesThem) {
+  const Thresholds t = On();
+  ObjectState o = Seen({{"colour", Rec({{"red", 0.6}, {"orange", 0.4}})},
+                        {"shape", Rec({{"compact", 0.9}, {"elongated", 0.1}})},
+                        {"type", Rec({{"coke can", 0.7}, {"apple", 0.3}}, 0.3, 1.0)}});
+  Corroborate(o, LearnedTypeProfiles({Known("s1", "coke can", "red", "compact")}, t), t);
+  EXPECT_TRUE(o.recognition.at("type").settles);
+  EXPECT_FALSE(o.recognition.at("type").corroborated);  // P 0.7: asked, not learned alone
+  // Coke cans of two colours: the answer would not settle the colour.
+  Corroborate(o, LearnedTypeProfiles({Known("s1", "coke can", "red", "compact"),
+                                      Known("s2", "coke can", "orange", "compact")}, t), t);
+  EXPECT_FALSE(o.recognition.at("type").settles);
+  // Once told, there is nothing left to settle by asking.
+  o.told["type"] = "coke can";
+  Corroborate(o, LearnedTypeProfiles({Known("s1", "coke can", "red", "compact")}, t), t);
+  EXPECT_FALSE(o.recognition.at("type").settles);
+  EXPECT_TRUE(o.recognition.at("colour").corroborated);
+}
+
+TEST(agent_Learning, AnObjectNeverCorroboratesItself) {
+  // An apple the tutor named (a new type) whose colour is recognised, wrongly, as orange: its
+  // own recognition must not become the profile of apples that then "corroborates" orange.
+  const Thresholds t = On();
+  ObjectState o = Seen({{"colour", Rec({{"orange", 0.9}, {"red", 0.1}})}});
+  o.id = "s15";
+  o.told["type"] = "apple";
+  o.labels["type"] = "apple";
+  const std::vector<ObjectState> objects = {o};
+  Corroborate(o, LearnedTypeProfiles(objects, t, o.id), t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  Corroborate(o, LearnedTypeProfiles(objects, t), t);  // what leaving it in would do
+  EXPECT_TRUE(o.recognition.at("colour").corroborated);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 // reference choice of paper §2.8: describe an object by a unique common-ground property, else
 // point at it and verify.
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ struct Thresholds {
   // George's learner updates autonomously only below this normalised uncertainty (SYSTEM.md,
   // 'self_verified' mode), on top of the posterior threshold above.
   double autonomous_uncertainty = 0.01;
+  // Cross-concept consistency (curio's own; George judged every concept alone): let another
+  // concept of the object corroborate a value so that the robot learns it without asking
+  // (Corroborate below). Off by default (`eval table5`, `curio run`); `eval learning` turns it on.
+  bool corroborate = false;
   Status Validate() const;
 
   double Polar(const std::string& concept_name) const;
@@ -36,6 +41,40 @@ struct Thresholds {
   double Certain(const std::string& concept_name) const;
   double Believe(const std::string& concept_name) const;
 };
+
+/// George's condition for learning a value alone (the planning fact autonomous-ok): the top value
+/// has P >= Autonomous(c) and the normalised uncertainty is <= autonomous_uncertainty, the model
+/// knows at least two values (a one-value model's posterior cannot discriminate) and the top
+/// value's model was learned from at least two samples (a one-sample kernel width is a prior
+/// guess, not calibrated); or the value is corroborated (Recognition::corroborated).
+bool AutonomousOk(const Recognition& r, const std::string& concept_name, const Thresholds& t);
+
+/// What the robot has learned about each object type: type -> concept -> value -> number of
+/// objects of that type labelled with the value (the tutor's word for the object, else the
+/// value its models learned from it, else its recognised top value with P >= Certain(c)), over
+/// every object but the one with id `except` (an object never corroborates itself).
+using TypeProfiles = std::map<std::string, std::map<std::string, std::map<std::string, int>>>;
+TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
+                                 const Thresholds& t,
+                                 const std::string& except = "");
+
+/// Cross-concept consistency: sets `corroborated` on o's recognitions (clears it when
+/// !t.corroborate); `profiles` must leave o out. The objects of one type so far had one colour and one shape, so
+///  - a colour / shape top value v (P >= Polar(c), above "unknown", not denied) is corroborated
+///    when o's type is established without it — told by the tutor, or recognised with
+///    AutonomousOk on its own evidence (two or more samples) — and every object of that type
+///    so far was labelled v;
+///  - a type top value T that satisfies AutonomousOk except for its sample count (one sample:
+///    its posterior is not calibrated, e.g. a ketchup bottle recognised as the coke can with
+///    P = 0.999) is corroborated when o's colour and shape (told, else recognised with
+///    P >= Certain(c)) are the single colour and shape every T so far had (every concept o has
+///    features for is checked; the ketchup bottle is elongated, the coke can compact: caught)
+///    and another known type has that colour and shape too (a rival the type model had to tell
+///    T from; without one a pepsi can is taken for the only blue compact type known, the mug).
+/// The type's `settles` is set when its top value (P >= Polar) is not told and every object of
+/// that type so far had one value of each other concept o has features for: the tutor's word
+/// on the type may corroborate them, so motivation asks about the type first.
+void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds& t);
 
 /// Certainty of an answer: "It is red." / "I think it is red." / "I don't know."
 enum class Certainty { kCertain, kBelief, kUnknown };
