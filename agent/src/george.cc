@@ -110,14 +110,9 @@ void AddRecognition(ProblemBuilder& pb,
   }
   if (learning) {
     if (p >= t.Polar(c)) pb.Fact("polar-allowed", {os, c, Sym(top)});
-    // A model that knows one value only has nothing to discriminate against: its posterior says
-    // how unlike "unknown" the sample is, not that it is this value rather than another, so
-    // such a model never labels a sample on its own.
-    // Nor does a value model made from one sample: its kernel width is a prior guess, so its
-    // posterior is not calibrated (the odKDE's few-shot regime).
-    if (p >= t.Autonomous(c) && rec->second.uncertainty <= t.autonomous_uncertainty &&
-        rec->second.ranked.size() >= 2 && rec->second.top_samples >= 2.0)
-      pb.Fact("autonomous-ok", {os, c, Sym(top)});
+    // A one-value model never labels alone, nor a one-sample value model unless another
+    // concept corroborates it (policy.h AutonomousOk, Corroborate).
+    if (AutonomousOk(rec->second, c, t)) pb.Fact("autonomous-ok", {os, c, Sym(top)});
   }
 }
 
