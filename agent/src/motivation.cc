@@ -178,15 +178,36 @@ std::vector<Motive> GenerateLearningMotives(const AgentBeliefs& b, const Motivat
     if (!t.solicited) taught.insert(t.object + ":" + t.concept_name);
   for (const ObjectState* obj : b.Visible()) {
     if (!obj->analysed) continue;
+    auto open = [&](const std::string& c) {
+      return !obj->learned.contains(c) && obj->features.contains(c) &&
+             !taught.contains(obj->id + ":" + c);  // else the tutor-driven motive handles it
+    };
+    // The largest gain of another concept with a question-worthy gap (uncertainty above
+    // ask_uncertainty, not corroborated); -1 when none.
+    auto gap_gain = [&](const std::string& except) {
+      double g = -1.0;
+      for (const std::string& c : Concepts()) {
+        auto rec = obj->recognition.find(c);
+        if (c == except || !open(c) || rec == obj->recognition.end()) continue;
+        if (rec->second.uncertainty > o.ask_uncertainty && !rec->second.corroborated)
+          g = std::max(g, rec->second.gain);
+      }
+      return g;
+    };
     for (const std::string& c : Concepts()) {
-      if (obj->learned.contains(c) || !obj->features.contains(c)) continue;
-      if (taught.contains(obj->id + ":" + c)) continue;  // the tutor-driven motive handles it
+      if (!open(c)) continue;
       auto rec = obj->recognition.find(c);
-      const double gain = rec == obj->recognition.end() ? 1.0 : rec->second.gain;
+      double gain = rec == obj->recognition.end() ? 1.0 : rec->second.gain;
+      // A type whose answer may corroborate the gaps of the other concepts (policy.h
+      // Corroborate) is asked first: its gain includes theirs.
+      const bool settles = rec != obj->recognition.end() && rec->second.settles &&
+                           gap_gain(c) >= 0.0;
+      if (settles) gain = std::max(gain, gap_gain(c));
       if (gain < o.learn_min_gain) continue;
       if (rec != obj->recognition.end() && !rec->second.ranked.empty() &&
           rec->second.uncertainty <= o.ask_uncertainty &&
-          rec->second.uncertainty > o.autonomous_uncertainty)
+          rec->second.uncertainty > o.autonomous_uncertainty && !rec->second.corroborated &&
+          !settles)
         continue;  // no gap worth a question, not certain enough to learn alone
       Motive m = Make(MotiveKind::kLearnObjectFeature, "learn:" + obj->id + ":" + c, gain);
       m.object = obj->id;
