@@ -105,6 +105,8 @@ void Agent::Recognise(ObjectState& o) {
     auto r = models_->Recognise(c, x);
     if (r.ok()) o.recognition[c] = *r;
   }
+  const Thresholds& t = options_.thresholds;
+  Corroborate(o, LearnedTypeProfiles(beliefs_.objects, t, o.id), t);
 }
 
 void Agent::Perceive(const Observation& obs) {
@@ -452,6 +454,7 @@ void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
         if (f != o->features.end() && models_->Learn(a.concept_name, f->second, a.value).ok())
           ++stats_.learned;
         o->learned.insert(a.concept_name);
+        o->labels[a.concept_name] = a.value;
         auto& t = beliefs_.teachings;
         t.erase(std::remove_if(t.begin(),
                                t.end(),
@@ -470,6 +473,8 @@ void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
         if (f != o->features.end() && models_->Unlearn(a.concept_name, f->second, a.value).ok())
           ++stats_.unlearned;
         o->unlearned.insert(a.concept_name + "=" + a.value);
+        if (auto l = o->labels.find(a.concept_name); l != o->labels.end() && l->second == a.value)
+          o->labels.erase(l);
       }
       break;
     case ActionKind::kAnswerValue: {
