@@ -218,6 +218,7 @@ struct LearningOptions {
   double episode = 60.0;   // seconds at most per object
   double ask_uncertainty = 0.1;  // George's learner: ask above it, learn alone below 0.01
   double min_gain = 0.0;         // learning motives only above this situated information gain
+  bool corroborate = false;      // cross-concept consistency (Thresholds::corroborate); George: off
   std::string modes = "tutor_driven,tutor_assisted,autonomous";
   std::string concepts = "colour,shape,type";  // concepts the robot perceives and is taught
   std::string csv;
@@ -517,6 +518,7 @@ Result<agent::CurveRun> RunCurve(agent::TeachingMode mode,
   aopt.ask_questions = mode != agent::TeachingMode::kAutonomous;
   aopt.motivation.ask_uncertainty = opt.ask_uncertainty;
   aopt.motivation.learn_min_gain = opt.min_gain;
+  aopt.thresholds.corroborate = opt.corroborate;
   StreamWorld world(stream, mode, opt.bootstrap, opt, concepts, seed);
   const bool percept = opt.features == "percept";
   CURIO_ASSIGN_OR_RETURN(
@@ -687,6 +689,8 @@ void Register_eval(CLI::App& app, CommandRegistry& registry) {
                 "ask only above this normalised uncertainty (George 0.1; 0: learn every concept)");
   registry.Bind(l, "--min-gain", lo.min_gain,
                 "raise a learning motive only above this expected information gain of a label");
+  registry.BindFlag(l, "--corroborate", lo.corroborate,
+                    "learn alone what another concept of the object corroborates (curio's own)");
   registry.Bind(l, "--csv", lo.csv, "write the curves (median and mean per point) as CSV");
   registry.Bind(l, "--svg", lo.svg, "write the plot of accuracy versus utterances as SVG");
   registry.Bind(l, "--features", lo.features,

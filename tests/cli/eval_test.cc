@@ -8,9 +8,11 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curio/core/file.h"
@@ -219,6 +221,40 @@ TEST(CurioEvalLearning, OutWritesTracesPerRunAndMode) {
       EXPECT_EQ(tutor, questions) << mode;
     }
   }
+}
+
+
+// Counts the robot's questions and its autonomous updates in a trace.jsonl.
+std::pair<int, int> QuestionsAndAutonomousUpdates(const std::string& trace) {
+  std::istringstream in(trace);
+  int questions = 0, autonomous = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto r = curio::json::Json::parse(line, nullptr, false);
+    if (r.is_discarded() || r["kind"] != "robot") continue;
+    if (r["action"] == "askThisOpen" || r["action"] == "askThisPolar") ++questions;
+    if (r["action"] == "update" && r["mechanism"] == "autonomous") ++autonomous;
+  }
+  return {questions, autonomous};
+}
+
+// --corroborate (policy.h Corroborate): over the same stream of 24 objects (every type once, then
+// six again) the robot learns more alone and asks fewer questions; same seed, same trace.
+TEST(CurioEvalLearning, CorroborationReplacesQuestionsDeterministically) {
+  const std::string dir = CaseDir();
+  std::map<std::string, std::string> traces;
+  for (const char* name : {"plain", "corroborate", "corroborate2"}) {
+    std::vector<std::string> args = {"eval", "learning", "--runs", "1", "--objects", "24",
+                                     "--heldout-views", "1", "--seed", "1", "--modes",
+                                     "tutor_assisted", "--out", dir + "/" + name};
+    if (std::string(name) != "plain") args.push_back("--corroborate");
+    ASSERT_EQ(RunCurio(args, dir + "/" + name + ".txt"), 0) << Content(dir + "/" + name + ".txt");
+    traces[name] = Content(dir + "/" + name + "/run_000/tutor_assisted/trace.jsonl");
+  }
+  EXPECT_EQ(traces["corroborate"], traces["corroborate2"]);
+  const auto [q0, a0] = QuestionsAndAutonomousUpdates(traces["plain"]);
+  const auto [q1, a1] = QuestionsAndAutonomousUpdates(traces["corroborate"]);
+  EXPECT_LT(q1, q0);
+  EXPECT_GT(a1, a0);
 }
 
 }  // namespace
