@@ -28,6 +28,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -840,7 +841,8 @@ struct ReprojectionError {
 
 // Depth term of RGB-D bundle adjustment: the landmark seen in the camera should lie at the
 // measured 3D point, weighted by the Kinect depth noise sigma(z) = 1.5e-3 z^2 (Khoshelham &
-// Elberink 2012), expressed in pixels-equivalent through fx / z.
+// Elberink 2012): the residual is in units of sigma(z), so the shared Huber scale treats one
+// sigma of depth like one pixel.
 struct DepthError {
   DepthError(const Eigen::Vector3d& measured, double scale) : m_(measured), s_(scale) {}
   template <typename T>
@@ -855,6 +857,12 @@ struct DepthError {
 };
 
 }  // namespace
+
+// Huber scale of both BA terms (pixels / sigma(z)), and the multiple of it beyond which an
+// observation counts as an outlier after the first solve (2 x 2 = 4 px, COLMAP's default
+// maximum reprojection error).
+constexpr double kBaHuberScale = 2.0;
+constexpr double kBaOutlierScale = 2.0;
 
 BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& o, ObjectModel& model) {
   BundleAdjustmentSummary s;
@@ -915,64 +923,86 @@ BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& o, ObjectModel& m
     auto& P = poses[static_cast<std::size_t>(v)];
     P = {w.x(), w.y(), w.z(), cTm.translation().x(), cTm.translation().y(), cTm.translation().z()};
   }
-  std::vector<std::array<double, 3>> landmarks;
-  ceres::Problem problem;
-  auto rms = [&]() {
-    double ss = 0.0;
-    int n = 0;
-    std::size_t li = 0;
-    for (const auto& [root, obs] : tracks) {
-      if (obs.size() < 2) continue;
-      for (const Obs& ob : obs) {
-        const auto& v = model.views[static_cast<std::size_t>(ob.view)];
-        ReprojectionError e(v.sift_pixels[static_cast<std::size_t>(ob.kp)].x(),
-                            v.sift_pixels[static_cast<std::size_t>(ob.kp)].y(), model.intrinsics);
-        double r[2];
-        if (e(poses[static_cast<std::size_t>(ob.view)].data(), landmarks[li].data(), r)) {
-          ss += r[0] * r[0] + r[1] * r[1];
-          ++n;
-        }
-      }
-      ++li;
-    }
-    return n > 0 ? std::sqrt(ss / n) : 0.0;
+  // One entry per observation of a track seen in two views or more; both RMS figures (all
+  // observations, and the ones kept after outlier removal) are over these same entries before
+  // and after, so before/after compare the same sets.
+  struct Ref {
+    int view;
+    int kp;
+    std::size_t landmark;
+    ceres::ResidualBlockId reprojection = nullptr;
+    ceres::ResidualBlockId depth = nullptr;
+    Eigen::Vector3d camera_point;  // the measured 3D point in the camera (depth term)
+    double depth_scale = 0.0;      // 1 / sigma(z)
+    bool kept = true;
   };
+  std::vector<Ref> refs;
+  std::vector<std::array<double, 3>> landmarks;
   for (const auto& [root, obs] : tracks) {
     if (obs.size() < 2) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const Obs& ob : obs) {
-      mean += model.views[static_cast<std::size_t>(ob.view)].sift_points[static_cast<std::size_t>(ob.kp)].cast<double>();
+      const auto& v = model.views[static_cast<std::size_t>(ob.view)];
+      const Eigen::Vector3d p = v.sift_points[static_cast<std::size_t>(ob.kp)].cast<double>();
+      mean += p;
+      const Eigen::Vector3d cam = v.model_T_camera.inverse() * p;
+      const double sigma = 1.5e-3 * cam.z() * cam.z();
+      refs.push_back({ob.view, ob.kp, landmarks.size(), nullptr, nullptr, cam, 1.0 / std::max(sigma, 1e-4), true});
     }
     mean /= static_cast<double>(obs.size());
     landmarks.push_back({mean.x(), mean.y(), mean.z()});
   }
   s.landmarks = static_cast<int>(landmarks.size());
+  s.observations = static_cast<int>(refs.size());
   if (landmarks.empty()) {
     s.termination = "no feature seen in two views";
     s.time_s = timer.ElapsedSeconds();
     return s;
   }
-  s.rms_before_px = rms();
-  std::size_t li = 0;
-  for (const auto& [root, obs] : tracks) {
-    if (obs.size() < 2) continue;
-    for (const Obs& ob : obs) {
-      const auto& v = model.views[static_cast<std::size_t>(ob.view)];
-      const Eigen::Vector2f px = v.sift_pixels[static_cast<std::size_t>(ob.kp)];
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<ReprojectionError, 2, 6, 3>(
-              new ReprojectionError(px.x(), px.y(), model.intrinsics)),
-          new ceres::HuberLoss(2.0), poses[static_cast<std::size_t>(ob.view)].data(), landmarks[li].data());
-      const Eigen::Vector3d cam =
-          v.model_T_camera.inverse() * v.sift_points[static_cast<std::size_t>(ob.kp)].cast<double>();
-      const double sigma = 1.5e-3 * cam.z() * cam.z();
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DepthError, 1, 6, 3>(
-                                   new DepthError(cam, 1.0 / std::max(sigma, 1e-4))),
-                               new ceres::HuberLoss(2.0), poses[static_cast<std::size_t>(ob.view)].data(),
-                               landmarks[li].data());
-      ++s.observations;
+  // Plain (unweighted, no loss) reprojection error of one observation under the given poses and
+  // landmarks, and its depth residual in units of sigma(z); nullopt when behind the camera.
+  using Poses = std::vector<std::array<double, 6>>;
+  using Landmarks = std::vector<std::array<double, 3>>;
+  auto reprojection = [&](const Ref& f, const Poses& P, const Landmarks& L) -> std::optional<double> {
+    const Eigen::Vector2f px = model.views[static_cast<std::size_t>(f.view)].sift_pixels[static_cast<std::size_t>(f.kp)];
+    ReprojectionError e(px.x(), px.y(), model.intrinsics);
+    double r[2];
+    if (!e(P[static_cast<std::size_t>(f.view)].data(), L[f.landmark].data(), r)) return std::nullopt;
+    return std::hypot(r[0], r[1]);
+  };
+  auto depth_residual = [&](const Ref& f) {
+    DepthError e(f.camera_point, f.depth_scale);
+    double r = 0.0;
+    e(poses[static_cast<std::size_t>(f.view)].data(), landmarks[f.landmark].data(), &r);
+    return std::abs(r);
+  };
+  auto rms = [&](bool kept_only, const Poses& P, const Landmarks& L) {
+    double ss = 0.0;
+    int n = 0;
+    for (const Ref& f : refs) {
+      if (kept_only && !f.kept) continue;
+      if (const auto e = reprojection(f, P, L)) {
+        ss += *e * *e;
+        ++n;
+      }
     }
-    ++li;
+    return n > 0 ? std::sqrt(ss / n) : 0.0;
+  };
+  const Poses poses_before = poses;
+  const Landmarks landmarks_before = landmarks;
+  ceres::Problem::Options po;
+  po.enable_fast_removal = true;  // outlier blocks are removed before the second solve
+  ceres::Problem problem(po);
+  for (Ref& f : refs) {
+    const Eigen::Vector2f px = model.views[static_cast<std::size_t>(f.view)].sift_pixels[static_cast<std::size_t>(f.kp)];
+    double* pose = poses[static_cast<std::size_t>(f.view)].data();
+    f.reprojection = problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<ReprojectionError, 2, 6, 3>(
+            new ReprojectionError(px.x(), px.y(), model.intrinsics)),
+        new ceres::HuberLoss(kBaHuberScale), pose, landmarks[f.landmark].data());
+    f.depth = problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<DepthError, 1, 6, 3>(new DepthError(f.camera_point, f.depth_scale)),
+        new ceres::HuberLoss(kBaHuberScale), pose, landmarks[f.landmark].data());
   }
   problem.SetParameterBlockConstant(poses[0].data());  // gauge: the first view is the model frame.
   ceres::Solver::Options so;
@@ -988,26 +1018,58 @@ BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& o, ObjectModel& m
   s.termination = summary.message;
   s.usable = summary.IsSolutionUsable();
   if (s.usable) {
-    // Move every view's features to the refined model frame.
-    for (int v = 0; v < nv; ++v) {
-      auto& view = model.views[static_cast<std::size_t>(v)];
-      const auto& P = poses[static_cast<std::size_t>(v)];
-      Eigen::Vector3d w(P[0], P[1], P[2]);
-      Eigen::Isometry3d cTm = Eigen::Isometry3d::Identity();
-      if (w.norm() > 0) cTm.linear() = Eigen::AngleAxisd(w.norm(), w / w.norm()).toRotationMatrix();
-      cTm.translation() = Eigen::Vector3d(P[3], P[4], P[5]);
-      const Eigen::Isometry3d delta = cTm.inverse() * view.model_T_camera.inverse();
-      auto move = [&](std::vector<Eigen::Vector3f>& pts) {
-        for (auto& p : pts) p = (delta * p.cast<double>()).cast<float>();
-      };
-      move(view.sift_points);
-      move(view.shot_points);
-      move(view.surface);
-      view.model_T_camera = cTm.inverse();
+    // Outlier rejection (standard practice, e.g. COLMAP's filtering after BA: Schonberger & Frahm
+    // 2016): observations whose reprojection or depth residual after the first solve is beyond
+    // kBaOutlierScale x the Huber scale are wrong track joins or mismatches the robust loss only
+    // down-weighted; drop them (and tracks left with fewer than two views) and solve once more.
+    std::vector<int> kept_per_landmark(landmarks.size(), 0);
+    for (Ref& f : refs) {
+      const auto e = reprojection(f, poses, landmarks);
+      f.kept = e && *e <= kBaOutlierScale * kBaHuberScale && depth_residual(f) <= kBaOutlierScale * kBaHuberScale;
+      if (f.kept) ++kept_per_landmark[f.landmark];
     }
-    s.rms_after_px = rms();
-  } else {
+    for (Ref& f : refs) {
+      if (f.kept && kept_per_landmark[f.landmark] < 2) f.kept = false;
+      if (!f.kept) {
+        problem.RemoveResidualBlock(f.reprojection);
+        problem.RemoveResidualBlock(f.depth);
+        ++s.outlier_observations;
+      }
+    }
+    if (s.outlier_observations > 0 && s.outlier_observations < s.observations) {
+      ceres::Solver::Summary second;
+      ceres::Solve(so, &problem, &second);
+      s.iterations += static_cast<int>(second.iterations.size());
+      s.termination = summary.message + "; after dropping outliers: " + second.message;
+      if (!second.IsSolutionUsable()) s.usable = false;
+    }
+  }
+  s.rms_before_px = rms(false, poses_before, landmarks_before);
+  s.rms_inliers_before_px = rms(true, poses_before, landmarks_before);
+  if (!s.usable) {
     s.rms_after_px = s.rms_before_px;
+    s.rms_inliers_after_px = s.rms_inliers_before_px;
+    s.time_s = timer.ElapsedSeconds();
+    return s;
+  }
+  s.rms_after_px = rms(false, poses, landmarks);
+  s.rms_inliers_after_px = rms(true, poses, landmarks);
+  // Move every view's features to the refined model frame.
+  for (int v = 0; v < nv; ++v) {
+    auto& view = model.views[static_cast<std::size_t>(v)];
+    const auto& P = poses[static_cast<std::size_t>(v)];
+    Eigen::Vector3d w(P[0], P[1], P[2]);
+    Eigen::Isometry3d cTm = Eigen::Isometry3d::Identity();
+    if (w.norm() > 0) cTm.linear() = Eigen::AngleAxisd(w.norm(), w / w.norm()).toRotationMatrix();
+    cTm.translation() = Eigen::Vector3d(P[3], P[4], P[5]);
+    const Eigen::Isometry3d delta = cTm.inverse() * view.model_T_camera.inverse();
+    auto move = [&](std::vector<Eigen::Vector3f>& pts) {
+      for (auto& p : pts) p = (delta * p.cast<double>()).cast<float>();
+    };
+    move(view.sift_points);
+    move(view.shot_points);
+    move(view.surface);
+    view.model_T_camera = cTm.inverse();
   }
   s.time_s = timer.ElapsedSeconds();
   return s;

@@ -181,14 +181,17 @@ TEST_F(ObjectModelSynthetic, ViewsAlignToTheirTruePoses) {
 
 // Oracle test of bundle adjustment: views aligned from known poses, then perturbed by about a
 // degree and a centimetre; refinement must bring the reprojection error and the pose errors down.
-TEST_F(ObjectModelSynthetic, BundleAdjustmentRecoversPerturbedPoses) {
+// Three views of the box with their poses replaced by perturbed true ones (1 deg, ~1.2 cm);
+// `corrupt_every` > 0 also moves every so many SIFT pixels of the last view by 25 px (wrong
+// observations the loss only down-weights). Bundle adjustment must bring the poses back.
+void CheckBundleAdjustmentOnPerturbedPoses(const TexturedBox& box, int corrupt_every) {
   ObjectModel model;
   model.label = "box";
   ObjectModelOptions o = FastOptions();
   o.bundle_adjust = false;
   const double azimuths[] = {0, 20, 40};
   for (double az : azimuths) {
-    OrganizedCloud view = RenderBox(*box_, az, 30);
+    OrganizedCloud view = RenderBox(box, az, 30);
     ASSERT_TRUE(AddView(o, ObjectObservation{&view, {}, Kinect()}, model).ok());
   }
   auto pose_error = [&](std::size_t k) {
@@ -214,16 +217,43 @@ TEST_F(ObjectModelSynthetic, BundleAdjustmentRecoversPerturbedPoses) {
     for (auto& p : v.surface) p = (delta * p.cast<double>()).cast<float>();
     v.model_T_camera = perturbed;
   }
+  if (corrupt_every > 0) {
+    auto& px = model.views[2].sift_pixels;
+    for (std::size_t i = 0; i < px.size(); i += static_cast<std::size_t>(corrupt_every)) {
+      px[i] += Eigen::Vector2f(25.0f, -15.0f);
+    }
+  }
   const double before1 = pose_error(1), before2 = pose_error(2);
   BundleAdjustmentSummary ba = BundleAdjust(o, model);
   ASSERT_TRUE(ba.usable) << ba.termination;
-  std::cout << "BA: " << ba.landmarks << " landmarks, " << ba.observations << " observations, rms "
-            << ba.rms_before_px << " -> " << ba.rms_after_px << " px, pose error " << before1 * 1000
-            << " / " << before2 * 1000 << " -> " << pose_error(1) * 1000 << " / "
-            << pose_error(2) * 1000 << " mm, " << ba.time_s * 1000 << " ms\n";
-  EXPECT_LT(ba.rms_after_px, 0.5 * ba.rms_before_px);
-  EXPECT_LT(pose_error(1), 0.5 * before1);
-  EXPECT_LT(pose_error(2), 0.5 * before2);
+  std::cout << "BA: " << ba.landmarks << " landmarks, " << ba.observations << " observations ("
+            << ba.outlier_observations << " outliers), rms " << ba.rms_before_px << " -> "
+            << ba.rms_after_px << " px, inliers " << ba.rms_inliers_before_px << " -> "
+            << ba.rms_inliers_after_px << " px, pose error " << before1 * 1000 << " / "
+            << before2 * 1000 << " -> " << pose_error(1) * 1000 << " / " << pose_error(2) * 1000
+            << " mm, " << ba.time_s * 1000 << " ms\n";
+  EXPECT_LT(ba.rms_inliers_after_px, 0.5 * ba.rms_inliers_before_px);
+  EXPECT_LT(ba.rms_inliers_after_px, 2.0);  // the kept observations fit to sensor noise
+  if (corrupt_every == 0) {
+    EXPECT_LT(ba.rms_after_px, 0.5 * ba.rms_before_px);
+    EXPECT_LT(pose_error(1), 0.5 * before1);
+    EXPECT_LT(pose_error(2), 0.5 * before2);
+  } else {
+    // The moved pixels (25 px off, beyond 4 px) are dropped and stay unfitted; the corrupted view
+    // keeps fewer constraints, so its pose is only required to improve (13 mm of 19.7 measured).
+    EXPECT_GT(ba.outlier_observations, 0);
+    EXPECT_GT(ba.rms_after_px, 2.0 * ba.rms_inliers_after_px);
+    EXPECT_LT(pose_error(1), 0.5 * before1);
+    EXPECT_LT(pose_error(2), before2);
+  }
+}
+
+TEST_F(ObjectModelSynthetic, BundleAdjustmentRecoversPerturbedPoses) {
+  CheckBundleAdjustmentOnPerturbedPoses(*box_, 0);
+}
+
+TEST_F(ObjectModelSynthetic, BundleAdjustmentDropsWrongObservations) {
+  CheckBundleAdjustmentOnPerturbedPoses(*box_, 13);
 }
 
 TEST_F(ObjectModelSynthetic, RecognisesLearnedObjectWithCorrectPoseAndRejectsClutter) {

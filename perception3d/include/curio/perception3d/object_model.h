@@ -114,10 +114,17 @@ struct ObjectModelOptions {
 struct BundleAdjustmentSummary {
   int views = 0;
   int landmarks = 0;
-  int observations = 0;
+  int observations = 0;          // of tracks seen in two views or more
+  int outlier_observations = 0;  // dropped after the first solve (see BundleAdjust)
+  // Plain reprojection RMS over all `observations`, and over the kept (non-outlier) ones, at the
+  // poses before and after; each pair is over one set.
   double rms_before_px = 0.0;
   double rms_after_px = 0.0;
-  double cost_before = 0.0;  // the robust objective Ceres minimises (reprojection + depth terms)
+  double rms_inliers_before_px = 0.0;
+  double rms_inliers_after_px = 0.0;
+  // The robust objective Ceres minimises (reprojection + depth terms), over all observations
+  // before and after the first solve (the second, without outliers, is over fewer terms).
+  double cost_before = 0.0;
   double cost_after = 0.0;
   int iterations = 0;
   double time_s = 0.0;
@@ -154,7 +161,9 @@ Result<AddViewResult> AddView(const ObjectModelOptions& options, const ObjectObs
 
 /// Refines all view poses and the SIFT landmarks (features matched in two or more views) by
 /// RGB-D bundle adjustment: reprojection error in pixels plus the measured depth weighted by the
-/// Kinect noise model, Huber-robustified, first view fixed (gauge), Ceres SPARSE_SCHUR.
+/// Kinect noise model, Huber-robustified, first view fixed (gauge), Ceres SPARSE_SCHUR. After the
+/// first solve, observations with a reprojection error above 4 px or a depth residual above 4
+/// sigma (wrong track joins, mismatches) are dropped and the problem is solved once more.
 BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& options, ObjectModel& model);
 
 struct Detection {
