@@ -175,6 +175,9 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
         s.sift_inliers = added->sift_inliers;
         s.ba_rms_before_px = added->bundle_adjustment.rms_before_px;
         s.ba_rms_after_px = added->bundle_adjustment.rms_after_px;
+        s.ba_rms_inliers_before_px = added->bundle_adjustment.rms_inliers_before_px;
+        s.ba_rms_inliers_after_px = added->bundle_adjustment.rms_inliers_after_px;
+        s.ba_outliers = added->bundle_adjustment.outlier_observations;
         s.ba_time_s = added->bundle_adjustment.time_s;
         s.ba_observations = added->bundle_adjustment.observations;
         s.ba_cost_before = added->bundle_adjustment.cost_before;
@@ -331,16 +334,17 @@ std::string TypeStudyCsv(const TypeStudyResult& r) {
   std::string out =
       "object,views,azimuth_deg,registered,registered_later,unregistered,completeness,predicted_gain,"
       "detection,measured_gain,alignment_inliers,sift_inliers,direction_error_deg,ba_observations,"
-      "ba_rms_before_px,ba_rms_after_px,ba_cost_before,ba_cost_after,ba_time_ms,add_view_ms\n";
+      "ba_outliers,ba_rms_before_px,ba_rms_after_px,ba_rms_inliers_before_px,ba_rms_inliers_after_px,"
+      "ba_cost_before,ba_cost_after,ba_time_ms,add_view_ms\n";
   for (const TypeStudyStep& s : r.steps) {
     // An unregistered view has no direction: the field stays empty.
     const std::string dir = std::isnan(s.direction_error_deg) ? "" : fmt::format("{:.1f}", s.direction_error_deg);
-    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
+    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
                        s.object, s.views, s.azimuth_deg, s.registered ? 1 : 0, s.registered_later,
                        s.unregistered, s.completeness, s.predicted_gain,
                        s.detection, s.measured_gain, s.alignment_inliers, s.sift_inliers, dir,
-                       s.ba_observations,
-                       s.ba_rms_before_px, s.ba_rms_after_px, s.ba_cost_before, s.ba_cost_after,
+                       s.ba_observations, s.ba_outliers, s.ba_rms_before_px, s.ba_rms_after_px,
+                       s.ba_rms_inliers_before_px, s.ba_rms_inliers_after_px, s.ba_cost_before, s.ba_cost_after,
                        1e3 * s.ba_time_s, 1e3 * s.add_view_time_s);
   }
   return out;

@@ -56,7 +56,9 @@ struct TypeStudyStep {
   /// its true direction (from the known turn of the object): how well registration placed it.
   /// NaN when the view was not registered at this step.
   double direction_error_deg = 0.0;
-  double ba_rms_before_px = 0.0, ba_rms_after_px = 0.0, ba_time_s = 0.0;
+  double ba_rms_before_px = 0.0, ba_rms_after_px = 0.0, ba_time_s = 0.0;  // all observations
+  double ba_rms_inliers_before_px = 0.0, ba_rms_inliers_after_px = 0.0;   // the kept ones
+  int ba_outliers = 0;  // observations dropped as outliers (BundleAdjust)
   double ba_cost_before = 0.0, ba_cost_after = 0.0;  // the robust RGB-D objective
   int ba_observations = 0;
   double add_view_time_s = 0.0;
