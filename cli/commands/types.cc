@@ -326,13 +326,17 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
       ctx.out() << fmt::format("{:2} views: accuracy {:.3f}, median recognition {:.1f} ms\n", n + 1,
                                r->accuracy[n], 1e3 * r->recognition_time_s[n]);
     }
-    double before = 0.0, after = 0.0, ba_ms = 0.0;
-    int ba_views = 0;
+    double before = 0.0, after = 0.0, inliers_before = 0.0, inliers_after = 0.0, ba_ms = 0.0;
+    int ba_views = 0, ba_outliers = 0, ba_observations = 0;
     json::OrderedJson steps = json::OrderedJson::array();
     for (const session::TypeStudyStep& s : r->steps) {
       if (s.ba_observations > 0) {
         before += s.ba_rms_before_px;
         after += s.ba_rms_after_px;
+        inliers_before += s.ba_rms_inliers_before_px;
+        inliers_after += s.ba_rms_inliers_after_px;
+        ba_outliers += s.ba_outliers;
+        ba_observations += s.ba_observations;
         ba_ms += 1e3 * s.ba_time_s;
         ++ba_views;
       }
@@ -345,13 +349,17 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
                        {"completeness", s.completeness}, {"predicted_gain", s.predicted_gain},
                        {"detection", s.detection}, {"measured_gain", s.measured_gain},
                        {"ba_rms_before_px", s.ba_rms_before_px}, {"ba_rms_after_px", s.ba_rms_after_px},
-                       {"ba_time_s", s.ba_time_s}});
+                       {"ba_rms_inliers_before_px", s.ba_rms_inliers_before_px},
+                       {"ba_rms_inliers_after_px", s.ba_rms_inliers_after_px},
+                       {"ba_outliers", s.ba_outliers}, {"ba_time_s", s.ba_time_s}});
     }
     const double n_ba = std::max(1, ba_views);
     ctx.out() << fmt::format(
         "predicted vs measured gain: r = {:.3f} over {} views; bundle adjustment mean reprojection "
-        "{:.3f} -> {:.3f} px, {:.2f} ms per view ({} views)\n",
-        r->gain_correlation, r->gain_pairs, before / n_ba, after / n_ba, ba_ms / n_ba, ba_views);
+        "{:.3f} -> {:.3f} px ({:.3f} -> {:.3f} px over the {} of {} observations kept as inliers), "
+        "{:.2f} ms per view ({} views)\n",
+        r->gain_correlation, r->gain_pairs, before / n_ba, after / n_ba, inliers_before / n_ba,
+        inliers_after / n_ba, ba_observations - ba_outliers, ba_observations, ba_ms / n_ba, ba_views);
     // Registration against the renderer's truth, per object: the final views' direction errors.
     json::OrderedJson registration = json::OrderedJson::array();
     for (std::size_t i = 0; i < r->final_views.size();) {
@@ -409,6 +417,10 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
     ctx.results()["gain_pairs"] = r->gain_pairs;
     ctx.results()["ba_mean_rms_before_px"] = before / n_ba;
     ctx.results()["ba_mean_rms_after_px"] = after / n_ba;
+    ctx.results()["ba_mean_rms_inliers_before_px"] = inliers_before / n_ba;
+    ctx.results()["ba_mean_rms_inliers_after_px"] = inliers_after / n_ba;
+    ctx.results()["ba_outlier_observations"] = ba_outliers;
+    ctx.results()["ba_observations"] = ba_observations;
     ctx.results()["ba_mean_time_s"] = ba_ms / n_ba / 1e3;
     ctx.results()["steps"] = steps;
     return Status::Ok();
