@@ -43,10 +43,14 @@ TEST(ObjectCatalogueStudy, CompletenessRisesBundleAdjustmentHelpsAndAccuracyGrow
       }
       EXPECT_GE(s.predicted_gain, -1e-12);
       if (s.ba_observations > 0) {
-        // Ceres lowers its robust objective on every view; the reprojection part alone on average.
+        // Ceres lowers its robust objective on every view, and the plain reprojection RMS of the
+        // observations kept as inliers; over all observations it may rise, since the dropped
+        // outliers (wrong track joins) are no longer fitted.
         EXPECT_LE(s.ba_cost_after, s.ba_cost_before) << s.object << " view " << s.views;
-        rms_before += s.ba_rms_before_px;
-        rms_after += s.ba_rms_after_px;
+        EXPECT_LT(s.ba_rms_inliers_after_px, s.ba_rms_inliers_before_px) << s.object << " view " << s.views;
+        EXPECT_LT(s.ba_outliers, s.ba_observations / 5) << s.object << " view " << s.views;
+        rms_before += s.ba_rms_inliers_before_px;
+        rms_after += s.ba_rms_inliers_after_px;
       }
     }
   }
