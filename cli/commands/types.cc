@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -56,6 +57,9 @@ json::OrderedJson DetectionJson(const p3::Detection& d) {
 // The study's figures: CSV of every step, accuracy per view count, and three SVG plots.
 Status WriteStudy(const std::string& dir, const session::TypeStudyResult& r,
                   const session::TypeStudyOptions& o) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return IoError(fmt::format("{}: cannot create the folder: {}", dir, ec.message()));
   CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-study.csv", session::TypeStudyCsv(r)));
   CURIO_RETURN_IF_ERROR(WriteFileAtomically(dir + "/types-views.csv", session::TypeStudyViewsCsv(r)));
   std::string acc = "views,accuracy,median_recognition_ms\n";

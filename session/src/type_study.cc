@@ -153,8 +153,9 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
         s.alignment_inliers = added->alignment_inliers;
         s.sift_inliers = added->sift_inliers;
         s.add_view_time_s = added->time_s;
+        // Not a problem of the study: the view waits by design (steps record it), and a warning
+        // would make `curio types study` exit 1 ("records were skipped") on every run.
         waiting.push_back({az, k + 1, 0});
-        result.problems.push_back(fmt::format("{} at azimuth {}: {}", names[o], az, added->why_unregistered));
       } else {
         placed.push_back({az, k + 1, k + 1});
         for (int i : added->registered_from_pending) {
