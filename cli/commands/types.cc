@@ -51,6 +51,9 @@ json::OrderedJson DetectionJson(const p3::Detection& d) {
           {"inlier_ratio", d.inlier_ratio},
           {"residual_m", d.residual_m},
           {"best_view", d.best_view},
+          // false: found by a view still waiting for registration; the pose is in its own frame.
+          {"registered", d.registered},
+          {"found_registered", d.found_registered},
           {"translation_m", {t.x(), t.y(), t.z()}}};
 }
 
@@ -269,9 +272,10 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
         time_s += r->time_s;
         for (const p3::Detection& d : r->detections) {
           ctx.out() << fmt::format(
-              "{}{}: {} {} (p = {:.2f}, {} of {} matches consistent, ratio {:.3f}, residual {:.1f} mm)\n",
+              "{}{}: {} {} (p = {:.2f}, {} of {} matches consistent, ratio {:.3f}, residual {:.1f} mm{})\n",
               path, a.sois ? fmt::format(" SOI {}", k) : "", d.label, d.found ? "found" : "not found",
-              d.probability, d.inliers, d.correspondences, d.inlier_ratio, d.residual_m * 1e3);
+              d.probability, d.inliers, d.correspondences, d.inlier_ratio, d.residual_m * 1e3,
+              d.registered ? "" : "; by an unregistered view, pose in its own frame");
           json::OrderedJson j = DetectionJson(d);
           j["region"] = regions[k];
           dets.push_back(j);
@@ -352,6 +356,7 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
                                                    : json::OrderedJson(s.direction_error_deg)},
                        {"completeness", s.completeness}, {"predicted_gain", s.predicted_gain},
                        {"detection", s.detection}, {"measured_gain", s.measured_gain},
+                       {"detection_all", s.detection_all},
                        {"ba_rms_before_px", s.ba_rms_before_px}, {"ba_rms_after_px", s.ba_rms_after_px},
                        {"ba_rms_inliers_before_px", s.ba_rms_inliers_before_px},
                        {"ba_rms_inliers_after_px", s.ba_rms_inliers_after_px},
@@ -359,10 +364,11 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
     }
     const double n_ba = std::max(1, ba_views);
     ctx.out() << fmt::format(
-        "predicted vs measured gain: r = {:.3f} over {} views; bundle adjustment mean reprojection "
+        "predicted vs measured gain: r = {:.3f} over {} views (detection by registered views; "
+        "{:.3f} by all views, waiting ones included); bundle adjustment mean reprojection "
         "{:.3f} -> {:.3f} px ({:.3f} -> {:.3f} px over the {} of {} observations kept as inliers), "
         "{:.2f} ms per view ({} views)\n",
-        r->gain_correlation, r->gain_pairs, before / n_ba, after / n_ba, inliers_before / n_ba,
+        r->gain_correlation, r->gain_pairs, r->gain_correlation_all, before / n_ba, after / n_ba, inliers_before / n_ba,
         inliers_after / n_ba, ba_observations - ba_outliers, ba_observations, ba_ms / n_ba, ba_views);
     // Registration against the renderer's truth, per object: the final views' direction errors.
     json::OrderedJson registration = json::OrderedJson::array();
@@ -419,6 +425,7 @@ void Register_types(CLI::App& app, CommandRegistry& registry) {
     ctx.results()["recognition_time_s"] = r->recognition_time_s;
     ctx.results()["gain_correlation"] = r->gain_correlation;
     ctx.results()["gain_pairs"] = r->gain_pairs;
+    ctx.results()["gain_correlation_all"] = r->gain_correlation_all;
     ctx.results()["ba_mean_rms_before_px"] = before / n_ba;
     ctx.results()["ba_mean_rms_after_px"] = after / n_ba;
     ctx.results()["ba_mean_rms_inliers_before_px"] = inliers_before / n_ba;

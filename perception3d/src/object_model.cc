@@ -1136,31 +1136,43 @@ Result<AddViewResult> AddView(const ObjectModelOptions& o, const ObjectObservati
 namespace internal {
 
 Detection DetectOne(const ObjectModelOptions& o, const ObjectModel& model, const ViewFeatures& scene) {
+  // Raw confidence: saturating in the inlier count (chance consensus among random matches stays
+  // at a few inliers) and scaled by how tight the fit is relative to the threshold.
+  auto score = [&](Detection& d) {
+    d.inlier_ratio = d.correspondences > 0 ? static_cast<double>(d.inliers) / d.correspondences : 0.0;
+    const double count_term = 1.0 - std::exp(-std::max(0, d.inliers - 3) / 12.0);
+    const double fit_term = d.inliers > 0 ? std::max(0.0, 1.0 - d.residual_m / o.inlier_threshold_m) : 0.0;
+    d.confidence = count_term * (0.5 + 0.5 * fit_term);
+    d.probability = model.calibrated ? model.confidence_calibration(d.confidence) : d.confidence;
+    d.found = d.inliers >= o.min_inliers && d.probability >= 0.5;
+  };
+  // The best-supported view of `list` replaces the detection when it has more inliers (RANSAC
+  // seeds continue from `seed_base`).
   Detection best;
   best.label = model.label;
-  for (std::size_t v = 0; v < model.views.size(); ++v) {
-    Correspondences c;
-    Correspond(o, model.views[v], scene, c);
-    const RigidFit fit = Align(o, c, /*model_to_obs=*/true, o.seed + v).fit;
-    const int inl = fit.ok ? static_cast<int>(fit.inliers.size()) : 0;
-    if (inl > best.inliers) {
+  auto search = [&](const std::vector<ObjectView>& list, bool registered, std::uint64_t seed_base) {
+    for (std::size_t v = 0; v < list.size(); ++v) {
+      Correspondences c;
+      Correspond(o, list[v], scene, c);
+      const RigidFit fit = Align(o, c, /*model_to_obs=*/true, o.seed + seed_base + v).fit;
+      const int inl = fit.ok ? static_cast<int>(fit.inliers.size()) : 0;
+      if (inl <= best.inliers) continue;
       best.inliers = inl;
       best.correspondences = c.size();
       best.best_view = static_cast<int>(v);
+      best.registered = registered;
       best.camera_T_model = fit.T;
       best.residual_m = fit.rms_m;
     }
-  }
-  best.inlier_ratio = best.correspondences > 0
-                          ? static_cast<double>(best.inliers) / best.correspondences : 0.0;
-  // Raw confidence: saturating in the inlier count (chance consensus among random matches stays
-  // at a few inliers) and scaled by how tight the fit is relative to the threshold.
-  const double count_term = 1.0 - std::exp(-std::max(0, best.inliers - 3) / 12.0);
-  const double fit_term =
-      best.inliers > 0 ? std::max(0.0, 1.0 - best.residual_m / o.inlier_threshold_m) : 0.0;
-  best.confidence = count_term * (0.5 + 0.5 * fit_term);
-  best.probability = model.calibrated ? model.confidence_calibration(best.confidence) : best.confidence;
-  best.found = best.inliers >= o.min_inliers && best.probability >= 0.5;
+  };
+  // View-based recognition (§2.4) matches each stored view on its own, so a view that waits for
+  // registration still recognises the object; only its pose is in its own frame.
+  search(model.views, /*registered=*/true, 0);
+  score(best);
+  const bool found_registered = best.found;
+  search(model.unregistered, /*registered=*/false, model.views.size());
+  score(best);
+  best.found_registered = found_registered;
   return best;
 }
 

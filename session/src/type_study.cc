@@ -220,7 +220,9 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
   }
 
   // Test views between the learned azimuths, recognised against all models with n views.
+  // Found by the own model's registered views, and by any of its views.
   std::vector<std::vector<int>> own_found(no, std::vector<int>(static_cast<std::size_t>(nv), 0));
+  std::vector<std::vector<int>> own_found_all(no, std::vector<int>(static_cast<std::size_t>(nv), 0));
   std::vector<int> correct(static_cast<std::size_t>(nv), 0);
   std::vector<std::vector<double>> times(static_cast<std::size_t>(nv));
   for (std::size_t o = 0; o < no; ++o) {
@@ -241,7 +243,9 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
         const p3::Detection& top = r->detections.front();
         if (top.found && top.label == names[o]) ++correct[static_cast<std::size_t>(n)];
         for (const p3::Detection& d : r->detections) {
-          if (d.label == names[o] && d.found) ++own_found[o][static_cast<std::size_t>(n)];
+          if (d.label != names[o]) continue;
+          if (d.found_registered) ++own_found[o][static_cast<std::size_t>(n)];
+          if (d.found) ++own_found_all[o][static_cast<std::size_t>(n)];
         }
       }
     }
@@ -307,18 +311,21 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
     if (k.cases > k.positives) k.mean_p_negative = sum_neg / (k.cases - k.positives);
   }
 
-  std::vector<double> predicted, measured;
+  std::vector<double> predicted, measured, measured_all;
   for (std::size_t o = 0; o < no; ++o) {
-    double previous = 0.0;
+    double previous = 0.0, previous_all = 0.0;
     for (int n = 0; n < nv; ++n) {
       TypeStudyStep& s = result.steps[o * static_cast<std::size_t>(nv) + static_cast<std::size_t>(n)];
       s.detection = static_cast<double>(own_found[o][static_cast<std::size_t>(n)]) / options.test_views;
+      s.detection_all = static_cast<double>(own_found_all[o][static_cast<std::size_t>(n)]) / options.test_views;
       s.measured_gain = s.detection - previous;
-      previous = s.detection;
       if (n >= 1) {
         predicted.push_back(s.predicted_gain);
         measured.push_back(s.measured_gain);
+        measured_all.push_back(s.detection_all - previous_all);
       }
+      previous = s.detection;
+      previous_all = s.detection_all;
     }
   }
   for (int n = 0; n < nv; ++n) {
@@ -327,6 +334,7 @@ Result<TypeStudyResult> RunTypeStudy(const TypeStudyOptions& options) {
     result.recognition_time_s.push_back(Median(times[static_cast<std::size_t>(n)]));
   }
   result.gain_correlation = Pearson(predicted, measured);
+  result.gain_correlation_all = Pearson(predicted, measured_all);
   result.gain_pairs = static_cast<int>(predicted.size());
   return result;
 }
@@ -336,17 +344,17 @@ std::string TypeStudyCsv(const TypeStudyResult& r) {
       "object,views,azimuth_deg,registered,registered_later,unregistered,completeness,predicted_gain,"
       "detection,measured_gain,alignment_inliers,sift_inliers,direction_error_deg,ba_observations,"
       "ba_outliers,ba_rms_before_px,ba_rms_after_px,ba_rms_inliers_before_px,ba_rms_inliers_after_px,"
-      "ba_cost_before,ba_cost_after,ba_time_ms,add_view_ms\n";
+      "ba_cost_before,ba_cost_after,ba_time_ms,add_view_ms,detection_all\n";
   for (const TypeStudyStep& s : r.steps) {
     // An unregistered view has no direction: the field stays empty.
     const std::string dir = std::isnan(s.direction_error_deg) ? "" : fmt::format("{:.1f}", s.direction_error_deg);
-    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f}\n",
+    out += fmt::format("{},{},{},{},{},{},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.2f},{:.2f},{:.2f},{:.1f},{:.4f}\n",
                        s.object, s.views, s.azimuth_deg, s.registered ? 1 : 0, s.registered_later,
                        s.unregistered, s.completeness, s.predicted_gain,
                        s.detection, s.measured_gain, s.alignment_inliers, s.sift_inliers, dir,
                        s.ba_observations, s.ba_outliers, s.ba_rms_before_px, s.ba_rms_after_px,
                        s.ba_rms_inliers_before_px, s.ba_rms_inliers_after_px, s.ba_cost_before, s.ba_cost_after,
-                       1e3 * s.ba_time_s, 1e3 * s.add_view_time_s);
+                       1e3 * s.ba_time_s, 1e3 * s.add_view_time_s, s.detection_all);
   }
   return out;
 }

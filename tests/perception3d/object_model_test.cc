@@ -453,6 +453,46 @@ TEST_F(ObjectModelSynthetic, ViewWhosePrintDisagreesIsKeptUnregisteredNotStacked
   EXPECT_EQ(loaded->unregistered[0].surface, model.unregistered[0].surface);
 }
 
+// View-based recognition (§2.4) matches each stored view on its own, so a view that waits for
+// registration still recognises the object; its pose is then in that view's own camera frame, and
+// completeness (which needs the view's direction θ) ignores it. Fails on the old behaviour, which
+// matched registered views only: the box's back is seen by the waiting view alone.
+TEST_F(ObjectModelSynthetic, ObjectSeenOnlyByAWaitingViewIsStillRecognised) {
+  ObjectModel model;
+  model.label = "box";
+  const ObjectModelOptions o = FastOptions();
+  OrganizedCloud front = RenderBox(*box_, 0, 30);  // the +x face and the top
+  ASSERT_TRUE(AddView(o, ObjectObservation{&front, {}, Kinect()}, model).ok());
+  OrganizedCloud back = RenderBox(*box_, 180, 0);  // the -x face only: nothing in common
+  auto added = AddView(o, ObjectObservation{&back, {}, Kinect()}, model);
+  ASSERT_TRUE(added.ok()) << added.error();
+  ASSERT_FALSE(added->registered);
+  ASSERT_EQ(model.unregistered.size(), 1u);
+  ObjectModel registered_only = model;
+  registered_only.unregistered.clear();
+  const CompletenessOptions co;
+  EXPECT_EQ(AssessCompleteness(co, model)->completeness, AssessCompleteness(co, registered_only)->completeness);
+
+  OrganizedCloud test = RenderBox(*box_, 170, 5);
+  auto r = Recognise(o, {&model}, ObjectObservation{&test, {}, Kinect()});
+  ASSERT_TRUE(r.ok()) << r.error();
+  const Detection& d = r->detections.front();
+  EXPECT_TRUE(d.found) << d.inliers << " inliers, p " << d.probability;
+  EXPECT_FALSE(d.registered);
+  EXPECT_EQ(d.best_view, 0);
+  EXPECT_FALSE(d.found_registered);  // the registered front view alone does not find it
+  // The pose maps the waiting view's own camera frame into the test camera.
+  const Eigen::Isometry3d truth = CameraTWorld(170, 5) * CameraTWorld(180, 0).inverse();
+  EXPECT_LT((d.camera_T_model.translation() - truth.translation()).norm(), 0.01);
+  EXPECT_LT(Eigen::AngleAxisd(d.camera_T_model.linear().transpose() * truth.linear()).angle(),
+            3.0 * std::numbers::pi / 180);
+  // Without the waiting view the model does not find it.
+  auto old = Recognise(o, {&registered_only}, ObjectObservation{&test, {}, Kinect()});
+  ASSERT_TRUE(old.ok()) << old.error();
+  EXPECT_FALSE(old->detections.front().found);
+  EXPECT_TRUE(old->detections.front().registered);
+}
+
 // One saved model file per test case (cases run in parallel processes).
 std::string SavedModel(const std::string& name) {
   const TexturedBox box = MakeBox(7, 0.09, 0.07, 0.2, 0.002);

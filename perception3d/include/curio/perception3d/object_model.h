@@ -66,8 +66,9 @@ struct ObjectModel {
   std::vector<ObjectView> views;
   /// Views that could not be registered yet (the print did not confirm any pose), each in its
   /// own camera frame (model_T_camera = identity). AddView retries them after every view it
-  /// registers, so a later view between them and the model bridges the gap. Recognition and
-  /// the self-knowledge use only `views`.
+  /// registers, so a later view between them and the model bridges the gap. Recognition matches
+  /// every view on its own (§2.4), so it uses these too (Detection::registered = false); the
+  /// self-knowledge (completeness, gaps, gain) uses only `views`, the ones with a known θ.
   std::vector<ObjectView> unregistered;
   /// p(o_j|θ) as a function of cos(angle between θ and view j's direction).
   Logistic view_success;
@@ -169,8 +170,14 @@ BundleAdjustmentSummary BundleAdjust(const ObjectModelOptions& options, ObjectMo
 struct Detection {
   std::string label;
   bool found = false;
+  /// The pose of the model frame in the scene camera, when `registered`; for a detection by an
+  /// unregistered view, the pose of that view's own camera frame (it has no place in the model).
   Eigen::Isometry3d camera_T_model = Eigen::Isometry3d::Identity();
-  int best_view = -1;
+  int best_view = -1;       // index into `views` when `registered`, else into `unregistered`
+  bool registered = true;   // the best view is a registered one
+  /// Found by the registered views alone: what completeness p̂(o) predicts (it knows no θ of a
+  /// waiting view). Equals `found` when the best view is registered.
+  bool found_registered = false;
   int correspondences = 0;  // SIFT + SHOT matches tried by RANSAC.
   int inliers = 0;
   double inlier_ratio = 0.0;
@@ -185,7 +192,8 @@ struct RecognitionResult {
 };
 
 /// Recognises each model in a segmented scene observation (the mask of a stable SOI, or the whole
-/// cloud when the mask is empty). Fails with InvalidData on an empty cloud or mask.
+/// cloud when the mask is empty), matching each registered and each waiting (unregistered) view
+/// on its own. Fails with InvalidData on an empty cloud or mask.
 Result<RecognitionResult> Recognise(const ObjectModelOptions& options,
                                     const std::vector<const ObjectModel*>& models,
                                     const ObjectObservation& scene);

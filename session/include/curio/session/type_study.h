@@ -45,8 +45,12 @@ struct TypeStudyStep {
   double azimuth_deg = 0.0;     // of the view just learned
   double completeness = 0.0;    // p̂_n(o)
   double predicted_gain = 0.0;  // p̂ with this view's direction, predicted from the n-1 model
-  double detection = 0.0;       // share of test views where its own model finds it
+  /// Share of test views where its own model finds it by a registered view: the detection that
+  /// completeness p̂(o) models (it knows no θ of a waiting view).
+  double detection = 0.0;
   double measured_gain = 0.0;   // detection_n - detection_{n-1}
+  /// The same share by any view, waiting (unregistered) ones included: what recognition gives.
+  double detection_all = 0.0;
   int alignment_inliers = 0;
   int sift_inliers = 0;         // SIFT matches agreeing with the registration pose
   bool registered = false;      // false: kept unregistered (AddView), maybe placed later
@@ -96,10 +100,14 @@ struct CalibrationCheck {
 struct TypeStudyResult {
   std::vector<TypeStudyStep> steps;       // object-major, views 1..max_views
   std::vector<TypeStudyView> final_views; // object-major, in model order
-  std::vector<double> accuracy;           // [n-1]: recognition accuracy with n views per model
+  /// [n-1]: recognition accuracy with n observed views per model (registered and waiting ones).
+  std::vector<double> accuracy;
   std::vector<double> recognition_time_s; // [n-1]: median time of one recognition (all models)
   double gain_correlation = 0.0;          // Pearson r of predicted vs measured gain, views >= 2
   int gain_pairs = 0;
+  /// The same r against the gain in detection_all: a waiting view raises detection when it is
+  /// observed, but p̂(o) (and so g) only when it is registered.
+  double gain_correlation_all = 0.0;
   std::vector<std::string> problems;      // views that could not be learned, located
   std::vector<TypeCalibration> calibration;  // per object, when options.calibrate
   CalibrationCheck calibration_check;
