@@ -22,9 +22,6 @@ Status AgentOptions::Validate() const {
   if (action_retries < 0)
     return InvalidArgument(
         fmt::format("AgentOptions::action_retries = {}; must be >= 0", action_retries));
-  if (!(request_cooldown >= 0.0))
-    return InvalidArgument(
-        fmt::format("AgentOptions::request_cooldown = {:g}; must be >= 0", request_cooldown));
   return Status::Ok();
 }
 
@@ -488,7 +485,7 @@ void Agent::ApplyEffects(const RobotAction& a, const Motive& m) {
     }
     case ActionKind::kAskForObject:
       // The tutor will put an object somewhere: every other view is worth a look again.
-      last_request_ = beliefs_.now;
+      beliefs_.last_request = beliefs_.now;
       beliefs_.unviewed.clear();
       for (const auto& v : options_.views)
         if (std::hypot(v.pan - beliefs_.view.pan, v.tilt - beliefs_.view.tilt) > 0.2)
@@ -516,9 +513,6 @@ Status Agent::Act(World& world, const TraceSink& trace) {
     plan_motive_ = 0;
   }
   auto cost = [this](const Motive& m) -> Result<double> {
-    if (m.kind == MotiveKind::kNonSituatedLearning &&
-        beliefs_.now - last_request_ < options_.request_cooldown)
-      return FailedPrecondition("asked for an object a moment ago");
     CURIO_ASSIGN_OR_RETURN(Plan p, PlanFor(m));
     return p.cost;
   };

@@ -111,6 +111,9 @@ Status MotivationOptions::Validate() const {
     return InvalidArgument(fmt::format(
         "MotivationOptions::ask_uncertainty = {:g}, autonomous_uncertainty = {:g}; must be in [0, 1]",
         ask_uncertainty, autonomous_uncertainty));
+  if (!(request_cooldown >= 0.0))
+    return InvalidArgument(fmt::format(
+        "MotivationOptions::request_cooldown = {:g}; must be >= 0", request_cooldown));
   if (!(learn_min_gain >= 0.0))
     return InvalidArgument(
         fmt::format("MotivationOptions::learn_min_gain = {:g}; must be >= 0", learn_min_gain));
@@ -230,6 +233,7 @@ std::vector<Motive> GenerateNonSituatedMotives(const AgentBeliefs& b, const Moti
   std::vector<Motive> out;
   if (!b.unviewed.empty() || !b.awaiting.empty() || b.models.empty()) return out;
   if (b.now - b.last_activity < o.exploration_window) return out;
+  if (b.now - b.last_request < o.request_cooldown) return out;
   const ModelStatus* weakest = nullptr;
   for (const auto& m : b.models)
     if (weakest == nullptr || m.gain > weakest->gain) weakest = &m;

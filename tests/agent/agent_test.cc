@@ -195,6 +195,10 @@ TEST(agent_Agent, AttendsAsksLearnsExploresAndRequests) {
   EXPECT_LT(find("attend(o2)"), static_cast<long>(names.size()));
   EXPECT_LT(find("update(o2)"), static_cast<long>(names.size()));
   EXPECT_GT(find("askForObject"), find("update(o2)"));  // introspection last
+  // Idle again after the request (nobody brings an object): the robot looks around and asks
+  // again once the cooldown is over. (The cooldown used to fail the motive's planning, which
+  // made "show" impossible for good: one request per run.)
+  EXPECT_GE(std::count(names.begin(), names.end(), "askForObject"), 2);
 }
 
 TEST(agent_Agent, AnswersTheTutorsQuestionAndQueuesTheSecond) {

@@ -210,6 +210,12 @@ TEST(agent_Motivation, ExplorationAfterInactivityThenIntrospection) {
   auto ns = GenerateNonSituatedMotives(b, o);
   ASSERT_EQ(ns.size(), 1U);
   EXPECT_EQ(ns[0].value, "green");  // the weakest model
+  // Not again within request_cooldown of the last askForObject; again after it.
+  b.last_request = b.now - 0.5 * o.request_cooldown;
+  EXPECT_TRUE(GenerateNonSituatedMotives(b, o).empty());
+  b.last_request = b.now - 1.5 * o.request_cooldown;
+  EXPECT_EQ(GenerateNonSituatedMotives(b, o).size(), 1U);
+  b.last_request = -1e9;
   // An unanalysed object suppresses introspection through the filter.
   b.objects = {Visible("o1", false)};
   MotiveManager mm(o);

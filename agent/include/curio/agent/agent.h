@@ -83,7 +83,6 @@ struct AgentOptions {
   PlannerOptions planner;
   double answer_timeout = 8.0;   // seconds to wait for the tutor's answer to a question
   int action_retries = 2;        // retries of a failed action before the motive fails
-  double request_cooldown = 15;  // seconds between two askForObject without a new object
   /// Views the robot explores (pan-tilt directions); the default sweeps left, centre, right.
   std::vector<ViewDirection> views = {{0.6, 0.6}, {0.0, 0.6}, {-0.6, 0.6}};
   /// False: the robot never asks the tutor (its domain lacks ask-open, ask-polar and
@@ -173,7 +172,6 @@ class Agent {
   std::string pending_tutor_question_;  // question id a verification belongs to
   int action_failures_ = 0;
   std::int64_t next_question_ = 1;
-  double last_request_ = -1e9;
   bool started_ = false;
 };
 

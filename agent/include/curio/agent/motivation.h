@@ -89,6 +89,10 @@ struct Motive {
 
 struct MotivationOptions {
   double exploration_window = 2.0;  // seconds of inactivity before exploring (paper §3.2.1.2)
+  /// Seconds after an askForObject before the next one is raised. Checked by the generator, not
+  /// by planning: a motive whose plan fails becomes impossible for good, and the cooldown is a
+  /// wait, not a failure (with the check in planning, George asked for an object once per run).
+  double request_cooldown = 15.0;
   double learn_min_gain = 0.0;      // a learning motive is raised only above this gain
   /// George's learner (SYSTEM.md): autonomous update below a normalised uncertainty of 0.01, ask
   /// the tutor above 0.1, and in between neither: no learning motive is raised for a recognition

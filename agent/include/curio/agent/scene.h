@@ -115,6 +115,7 @@ struct AgentBeliefs {
   std::set<std::string> common_ground;   // "concept=value" words shared with the tutor
   std::vector<ViewDirection> unviewed;   // views not looked at since the last new object
   double last_activity = 0.0;            // time of the last robot action or tutor utterance
+  double last_request = -1e9;            // time of the robot's last askForObject
   std::string awaiting;                  // non-empty while a robot question awaits an answer
   double awaiting_since = 0.0;
 
