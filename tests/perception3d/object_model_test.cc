@@ -142,6 +142,9 @@ TEST(ObjectModelOptions, ValidateNamesFieldAndRule) {
   o = ObjectModelOptions{};
   o.sift_ratio = 1.5;
   EXPECT_EQ(o.Validate().message(), "ObjectModelOptions::sift_ratio = 1.5; must be in (0, 1]");
+  o = ObjectModelOptions{};
+  o.ba_track_radius_m = 0.0;
+  EXPECT_EQ(o.Validate().message(), "ObjectModelOptions::ba_track_radius_m = 0; must be > 0");
   CompletenessOptions c;
   c.sphere_samples = 2;
   EXPECT_EQ(c.Validate().message(), "CompletenessOptions::sphere_samples = 2; must be >= 8");
@@ -189,6 +192,9 @@ void CheckBundleAdjustmentOnPerturbedPoses(const TexturedBox& box, int corrupt_e
   model.label = "box";
   ObjectModelOptions o = FastOptions();
   o.bundle_adjust = false;
+  // The perturbation moves features by about 1.3 cm, beyond the default track radius (5 mm,
+  // chosen for registered poses): tracks must be allowed to join that far apart.
+  o.ba_track_radius_m = 0.02;
   const double azimuths[] = {0, 20, 40};
   for (double az : azimuths) {
     OrganizedCloud view = RenderBox(box, az, 30);
@@ -246,6 +252,40 @@ void CheckBundleAdjustmentOnPerturbedPoses(const TexturedBox& box, int corrupt_e
     EXPECT_LT(pose_error(1), 0.5 * before1);
     EXPECT_LT(pose_error(2), before2);
   }
+}
+
+// Tracks are built so that wrong joins do not happen (mutual matches within 5 mm, one keypoint
+// per view and track) instead of being dropped after the first solve: on views placed by
+// registration, bundle adjustment drops (almost) nothing and lowers the plain reprojection RMS
+// over all its observations.
+TEST_F(ObjectModelSynthetic, BundleAdjustmentTracksNeedNoOutlierDropping) {
+  ObjectModel model;
+  model.label = "box";
+  ObjectModelOptions o = FastOptions();
+  o.bundle_adjust = false;
+  for (double az : {0.0, 15.0, 30.0, 45.0}) {
+    OrganizedCloud view = RenderBox(*box_, az, 30);
+    auto added = AddView(o, ObjectObservation{&view, {}, Kinect()}, model);
+    ASSERT_TRUE(added.ok()) << az;
+    ASSERT_TRUE(added->registered) << az << ": " << added->why_unregistered;
+  }
+  auto run = [&](double radius_m) {
+    ObjectModel m = model;
+    ObjectModelOptions ob = o;
+    ob.ba_track_radius_m = radius_m;
+    const BundleAdjustmentSummary ba = BundleAdjust(ob, m);
+    std::cout << "track radius " << radius_m * 1e3 << " mm: " << ba.observations << " observations, "
+              << ba.outlier_observations << " outliers, rms " << ba.rms_before_px << " -> " << ba.rms_after_px
+              << " px (kept " << ba.rms_inliers_before_px << " -> " << ba.rms_inliers_after_px << ")\n";
+    return ba;
+  };
+  const BundleAdjustmentSummary wide = run(0.02);  // the former radius, for the record
+  const BundleAdjustmentSummary ba = run(o.ba_track_radius_m);
+  ASSERT_TRUE(ba.usable) << ba.termination;
+  EXPECT_GT(ba.landmarks, 30);
+  EXPECT_LE(ba.outlier_observations, ba.observations / 100);
+  EXPECT_LT(ba.rms_after_px, ba.rms_before_px);
+  EXPECT_LE(ba.outlier_observations, wide.outlier_observations);
 }
 
 TEST_F(ObjectModelSynthetic, BundleAdjustmentRecoversPerturbedPoses) {

@@ -107,6 +107,11 @@ struct ObjectModelOptions {
   int min_inliers = 10;              // fewer inliers = not found / view not aligned; >= 3.
   bool bundle_adjust = true;         // refine all views after adding one.
   int ba_max_iterations = 50;        // >= 1.
+  /// Farthest apart (model frame, current poses) two matched SIFT keypoints of two views may be to
+  /// join one bundle-adjustment track; > 0. Bundle adjustment can then correct pose errors up to
+  /// about this much. 5 mm: at 2 cm, 4.4 % of the observations in the catalogue study were wrong
+  /// joins (look-alike print nearby); at 5 mm 0.02 %.
+  double ba_track_radius_m = 0.005;
   int calibration_axes = 6;          // virtual rotations per angle when calibrating; >= 1.
   std::uint64_t seed = 0;            // all randomness (RANSAC, virtual views) derives from it.
   Status Validate() const;
@@ -160,7 +165,8 @@ struct AddViewResult {
 Result<AddViewResult> AddView(const ObjectModelOptions& options, const ObjectObservation& view,
                               ObjectModel& model);
 
-/// Refines all view poses and the SIFT landmarks (features matched in two or more views) by
+/// Refines all view poses and the SIFT landmarks (features matched in two or more views: mutual
+/// ratio-test matches within ba_track_radius_m, at most one keypoint per view and track) by
 /// RGB-D bundle adjustment: reprojection error in pixels plus the measured depth weighted by the
 /// Kinect noise model, Huber-robustified, first view fixed (gauge), Ceres SPARSE_SCHUR. After the
 /// first solve, observations with a reprojection error above 4 px or a depth residual above 4
