@@ -49,8 +49,11 @@ Result<std::vector<double>> FeatureSpace::Map(const std::vector<double>& x) cons
 std::map<std::string, FeatureSpace> PerceptFeatureSpaces() {
   const std::vector<double> colour = {0.1, 0.1, 0.1};
   const std::vector<double> shape = {0.05, 0.05, 0.05, 0.5};
+  // Neighbouring types differ in size by 1-3 cm (pepsi can and mug, ice tea and water bottle),
+  // compact and elongated objects by 5 cm and more: a type's extents in units of 0.01 m (above
+  // the simulated Kinect's few-mm error of an extent), its colour in the colour's units.
   std::vector<double> type = colour;
-  type.insert(type.end(), shape.begin(), shape.end());
+  type.insert(type.end(), {0.01, 0.01, 0.01, 0.5});
   return {{"colour", FeatureSpace{0, colour}},
           {"shape", FeatureSpace{-1, shape}},
           {"type", FeatureSpace{0, type}}};

@@ -34,7 +34,8 @@ struct FeatureSpace {
 
 /// The feature spaces of the simulator's and the replayer's percepts (docs/formats.md: colour =
 /// [h, s, l], shape = [e1, e2, e3, e1/e2] in metres, type = colour ++ shape): chroma for the hue;
-/// units 0.1 for chroma and lightness, 0.05 m for extents and 0.5 for the elongation ratio.
+/// units 0.1 for chroma and lightness, 0.5 for the elongation ratio, and for extents 0.05 m in
+/// the shape space but 0.01 m in the type space (neighbouring types differ by 1-3 cm).
 std::map<std::string, FeatureSpace> PerceptFeatureSpaces();
 
 /// The learner settings for percepts in PerceptFeatureSpaces(): the concept learner's defaults
