@@ -134,9 +134,6 @@ void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds&
   auto trec = o.recognition.find("type");
   if (auto told = o.told.find("type"); told != o.told.end()) {
     type = &told->second;
-  } else if (auto label = o.labels.find("type");
-             label != o.labels.end() && o.learned.contains("type")) {
-    type = &label->second;  // learned alone earlier: George's condition or corroborated
   } else if (trec != o.recognition.end() && AutonomousOk(trec->second, "type", t)) {
     type = RecognisedTop(o, "type", t.Polar("type"));
   }

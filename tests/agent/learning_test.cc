@@ -370,29 +370,6 @@ TEST(agent_Learning, OneSampleTypeIsCorroboratedByColourAndShape) {
   EXPECT_FALSE(o.recognition.at("type").corroborated);
 }
 
-TEST(agent_Learning, ATypeLearnedAloneEarlierCorroboratesTheColour) {
-  const Thresholds t = On();
-  const TypeProfiles p = LearnedTypeProfiles(
-      {Known("s1", "coke can", "red", "compact"), Known("s2", "apple", "red", "compact")}, t);
-  // The type was learned from this object a moment ago (now two samples, below George's
-  // condition on its own); the colour model says red at P = 0.8 (below Autonomous 0.95).
-  ObjectState o = Seen({{"colour", Rec({{"red", 0.8}, {"orange", 0.2}})},
-                        {"type", Rec({{"coke can", 0.9}, {"apple", 0.1}}, 0.2, 2.0)}});
-  Corroborate(o, p, t);
-  EXPECT_FALSE(o.recognition.at("colour").corroborated);  // type not established yet
-  o.labels["type"] = "coke can";
-  Corroborate(o, p, t);
-  EXPECT_FALSE(o.recognition.at("colour").corroborated);  // a label without learning: not
-  o.learned.insert("type");
-  Corroborate(o, p, t);
-  EXPECT_TRUE(o.recognition.at("colour").corroborated);
-  EXPECT_TRUE(AutonomousOk(o.recognition.at("colour"), "colour", t));
-  // Not a colour the coke cans had.
-  o.recognition["colour"] = Rec({{"orange", 0.8}, {"red", 0.2}});
-  Corroborate(o, p, t);
-  EXPECT_FALSE(o.recognition.at("colour").corroborated);
-}
-
 TEST(agent_Learning, ATypeWithOneColourAndShapeSettlesThem) {
   const Thresholds t = On();
   ObjectState o = Seen({{"colour", Rec({{"red", 0.6}, {"orange", 0.4}})},

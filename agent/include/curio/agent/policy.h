@@ -61,9 +61,8 @@ TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
 /// Cross-concept consistency: sets `corroborated` on o's recognitions (clears it when
 /// !t.corroborate); `profiles` must leave o out. The objects of one type so far had one colour and one shape, so
 ///  - a colour / shape top value v (P >= Polar(c), above "unknown", not denied) is corroborated
-///    when o's type is established without it — told by the tutor, learned alone from o
-///    earlier (by George's condition or corroborated), or recognised with AutonomousOk on its
-///    own evidence (two or more samples) — and every object of that type
+///    when o's type is established without it — told by the tutor, or recognised with
+///    AutonomousOk on its own evidence (two or more samples) — and every object of that type
 ///    so far was labelled v;
 ///  - a type top value T that satisfies AutonomousOk except for its sample count (one sample:
 ///    its posterior is not calibrated, e.g. a ketchup bottle recognised as the coke can with
