@@ -109,6 +109,38 @@ void BM_Enumerate_PlanRecognition(benchmark::State& state) { RunSet(state, false
 BENCHMARK(BM_Enumerate_PlanRecognition)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 // A George-sized intention query: 24 rules, 1-5 observations ("The red object is a coke can").
+// How promptly a search stops at its time limit (the unit tests check what it returns, not the
+// wall time): depth-3 problems with a 2 ms limit; overshoot_ms = wall time beyond the limit,
+// median and max over the problems that hit it (`hit`). The deadline is checked every 16 nodes.
+void BM_Abduce_TimeLimitOvershoot(benchmark::State& state) {
+  const PlanRecognitionSet& set = Set(false);
+  AbductionOptions o;
+  o.max_depth = 3;
+  o.time_limit_s = 0.002;
+  auto compiled = CompiledKb::Compile(set.kb, o.max_depth);
+  if (!compiled.ok()) {
+    state.SkipWithError(compiled.error().message().c_str());
+    return;
+  }
+  std::vector<double> over_ms;
+  for (auto _ : state) {
+    over_ms.clear();
+    for (const Problem& p : set.problems) {
+      auto r = Abduce(o, *compiled, p);
+      benchmark::DoNotOptimize(r);
+      if (r.ok() && r->summary.termination == Termination::kTimeLimit)
+        over_ms.push_back((r->summary.seconds - o.time_limit_s) * 1e3);
+    }
+  }
+  state.counters["hit"] = static_cast<double>(over_ms.size());
+  state.counters["problems"] = static_cast<double>(set.problems.size());
+  if (!over_ms.empty()) {
+    state.counters["median_overshoot_ms"] = Median(over_ms);
+    state.counters["max_overshoot_ms"] = *std::max_element(over_ms.begin(), over_ms.end());
+  }
+}
+BENCHMARK(BM_Abduce_TimeLimitOvershoot)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 // Baseline: Abduce on the KnowledgeBase (validated and compiled on every call); Compiled: the
 // same queries on one CompiledKb.
 void GeorgeQuery(benchmark::State& state, bool compiled_kb) {
