@@ -108,7 +108,6 @@ BENCHMARK(BM_Abduce_PlanRecognitionVariables)->DenseRange(1, 3)->Unit(benchmark:
 void BM_Enumerate_PlanRecognition(benchmark::State& state) { RunSet(state, false, true); }
 BENCHMARK(BM_Enumerate_PlanRecognition)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// A George-sized intention query: 24 rules, 1-5 observations ("The red object is a coke can").
 // How promptly a search stops at its time limit (the unit tests check what it returns, not the
 // wall time): depth-3 problems with a 2 ms limit; overshoot_ms = wall time beyond the limit,
 // median and max over the problems that hit it (`hit`). The deadline is checked every 16 nodes.
@@ -141,6 +140,7 @@ void BM_Abduce_TimeLimitOvershoot(benchmark::State& state) {
 }
 BENCHMARK(BM_Abduce_TimeLimitOvershoot)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// A George-sized intention query: 24 rules, 1-5 observations ("The red object is a coke can").
 // Baseline: Abduce on the KnowledgeBase (validated and compiled on every call); Compiled: the
 // same queries on one CompiledKb.
 void GeorgeQuery(benchmark::State& state, bool compiled_kb) {
