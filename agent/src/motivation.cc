@@ -174,6 +174,16 @@ std::vector<Motive> GenerateAttentionMotives(const AgentBeliefs& b, const Motiva
   return out;
 }
 
+namespace {
+// George's 'self_verified' rule (executeOperatorIKDEClsfr.m autonomous_update): ask when the
+// normalised uncertainty is above ask_uncertainty *or "unknown" wins*. A new type is recognised
+// as unknown with P = 0.99, a low uncertainty: without the second condition it fell in the
+// no-question band and was never named (seed 1, 10 runs: 5 such objects).
+bool QuestionWorthy(const Recognition& r, const MotivationOptions& o) {
+  return r.uncertainty > o.ask_uncertainty || r.ranked.empty() || r.unknown > r.Top().second;
+}
+}  // namespace
+
 std::vector<Motive> GenerateLearningMotives(const AgentBeliefs& b, const MotivationOptions& o) {
   std::vector<Motive> out;
   std::set<std::string> taught;
@@ -192,7 +202,7 @@ std::vector<Motive> GenerateLearningMotives(const AgentBeliefs& b, const Motivat
       for (const std::string& c : Concepts()) {
         auto rec = obj->recognition.find(c);
         if (c == except || !open(c) || rec == obj->recognition.end()) continue;
-        if (rec->second.uncertainty > o.ask_uncertainty && !rec->second.corroborated)
+        if (QuestionWorthy(rec->second, o) && !rec->second.corroborated)
           g = std::max(g, rec->second.gain);
       }
       return g;
@@ -207,8 +217,7 @@ std::vector<Motive> GenerateLearningMotives(const AgentBeliefs& b, const Motivat
                            gap_gain(c) >= 0.0;
       if (settles) gain = std::max(gain, gap_gain(c));
       if (gain < o.learn_min_gain) continue;
-      if (rec != obj->recognition.end() && !rec->second.ranked.empty() &&
-          rec->second.uncertainty <= o.ask_uncertainty &&
+      if (rec != obj->recognition.end() && !QuestionWorthy(rec->second, o) &&
           rec->second.uncertainty > o.autonomous_uncertainty && !rec->second.corroborated &&
           !settles)
         continue;  // no gap worth a question, not certain enough to learn alone

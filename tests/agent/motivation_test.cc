@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 namespace curio::agent {
 namespace {
 
@@ -75,6 +77,38 @@ TEST(agent_Motivation, TypeModelMotivesAreRankedByGainWithTheOtherLearningGoals)
   Motive* m = mm.Select(UnitCost, 0.0);
   ASSERT_NE(m, nullptr);
   EXPECT_EQ(m->kind, MotiveKind::kCompleteTypeModel);  // 0.2 beats the colour gain 0.05
+}
+
+// George's 'self_verified' rule with the band 0.01 < uncertainty <= 0.1: no question and no
+// learning in between, a question above it or when "unknown" wins.
+TEST(agent_Motivation, NoQuestionBandSkipsFairlyCertainValuesButNotUnknownOnes) {
+  AgentBeliefs b;
+  b.objects = {Visible("o1", true)};
+  ObjectState& obj = b.objects[0];
+  auto recognition = [](std::vector<std::pair<std::string, double>> ranked, double unknown,
+                        double uncertainty) {
+    Recognition r;
+    r.ranked = std::move(ranked);
+    r.unknown = unknown;
+    r.uncertainty = uncertainty;
+    r.gain = 0.3;
+    return r;
+  };
+  for (const char* c : {"colour", "shape", "type"}) obj.features[c] = {0.0};
+  obj.recognition["colour"] = recognition({{"red", 0.97}, {"blue", 0.03}}, 0.0, 0.06);  // band
+  obj.recognition["shape"] = recognition({{"compact", 0.7}, {"elongated", 0.3}}, 0.0, 0.4);
+  obj.recognition["type"] = recognition({{"mug", 0.006}}, 0.994, 0.012);  // a new type
+  MotivationOptions o;
+  o.ask_uncertainty = 0.1;
+  std::set<std::string> keys;
+  for (const Motive& m : GenerateLearningMotives(b, o)) keys.insert(m.key);
+  EXPECT_EQ(keys, (std::set<std::string>{"learn:o1:shape", "learn:o1:type"}));
+  // Below autonomous_uncertainty the value is learned alone: a motive again.
+  obj.recognition["colour"].uncertainty = 0.005;
+  EXPECT_EQ(GenerateLearningMotives(b, o).size(), 3U);
+  // Without a band (ask_uncertainty 0, eval table5) every open concept raises a motive.
+  obj.recognition["colour"].uncertainty = 0.06;
+  EXPECT_EQ(GenerateLearningMotives(b, {}).size(), 3U);
 }
 
 TEST(agent_Motivation, HigherDriveSuppressesLower) {

@@ -95,8 +95,9 @@ struct MotivationOptions {
   double request_cooldown = 15.0;
   double learn_min_gain = 0.0;      // a learning motive is raised only above this gain
   /// George's learner (SYSTEM.md): autonomous update below a normalised uncertainty of 0.01, ask
-  /// the tutor above 0.1, and in between neither: no learning motive is raised for a recognition
-  /// with autonomous_uncertainty < uncertainty <= ask_uncertainty. 0 (the default, used by
+  /// the tutor above 0.1 or when "unknown" wins, and in between neither: no learning motive is
+  /// raised for a recognition whose top value beats "unknown" with
+  /// autonomous_uncertainty < uncertainty <= ask_uncertainty. 0 (the default, used by
   /// `eval table5`) raises one for every concept of every analysed object.
   double ask_uncertainty = 0.0;
   double autonomous_uncertainty = 0.01;  // Agent::Create sets it from Thresholds
