@@ -21,7 +21,7 @@ add_library(curio_agent
   "${CMAKE_CURRENT_BINARY_DIR}/george_domain.cc")
 add_library(curio::agent ALIAS curio_agent)
 target_include_directories(curio_agent PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(curio_agent PUBLIC curio::core curio::kde PRIVATE curio::warnings)
+target_link_libraries(curio_agent PUBLIC curio::core curio::kde PRIVATE Boost::boost curio::warnings)
 # The dialogue layer interprets the tutor's words when it is built.
 if(TARGET curio_dialogue)
   target_sources(curio_agent PRIVATE src/dialogue_interpreter.cc)

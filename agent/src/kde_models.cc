@@ -3,7 +3,9 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <boost/math/distributions/chi_squared.hpp>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -17,6 +19,40 @@ Eigen::VectorXd ToEigen(const std::vector<double>& x) {
   Eigen::VectorXd v(static_cast<Eigen::Index>(x.size()));
   for (std::size_t i = 0; i < x.size(); ++i) v(static_cast<Eigen::Index>(i)) = x[i];
   return v;
+}
+
+// How typical x is of value `top` (index into the learner's values): the probability that a new
+// member of `top` lies farther from its sample mean than x does, with the spread values show
+// within themselves. W = pooled unbiased within-value covariance of the values learned from >= 2
+// samples; a new member of a value with n samples deviates from their mean with covariance
+// (1 + 1/n) W (Gaussian predictive), so d^2 = (x - mean)^T ((1 + 1/n) W)^-1 (x - mean) ~ chi^2_dim.
+// A one-sample value's KDE posterior cannot tell this: its kernel width comes from the pooled
+// covariance of *all* values, so an unnamed coke can still gets P(apple) = 0.999. 0 while no value
+// has two samples (nothing yet shows how far members of one value lie apart).
+double Typicality(const kde::ConceptLearner& l, int top, const Eigen::VectorXd& x) {
+  const auto& models = l.models();
+  const Eigen::Index d = x.size();
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(d, d);
+  double dof = 0.0;
+  for (const kde::OnlineKde& m : models) {
+    const double n = m.effective_sample_count();
+    if (n < 2.0) continue;
+    w += (n - 1.0) * m.SampleMoments().cov;
+    dof += n - 1.0;
+  }
+  if (dof <= 0.0) return 0.0;
+  w /= dof;
+  // Floor of a tenth of a feature unit per axis: a feature no value varies in must not make any
+  // difference infinitely improbable.
+  w += 0.01 * Eigen::MatrixXd::Identity(d, d);
+  const kde::OnlineKde& m = models[static_cast<std::size_t>(top)];
+  const double n = std::max(1.0, m.effective_sample_count());
+  const Eigen::VectorXd diff = x - m.SampleMoments().mean;
+  const Eigen::LLT<Eigen::MatrixXd> llt((1.0 + 1.0 / n) * w);
+  if (llt.info() != Eigen::Success) return 1.0;
+  const double d2 = llt.matrixL().solve(diff).squaredNorm();
+  return boost::math::cdf(
+      boost::math::complement(boost::math::chi_squared(static_cast<double>(d)), d2));
 }
 }  // namespace
 
@@ -111,8 +147,10 @@ Result<Recognition> KdeModels::Recognise(const std::string& c, const std::vector
   });
   r.unknown = post.unknown;
   for (std::size_t i = 0; i < it->second.values().size(); ++i)
-    if (!r.ranked.empty() && it->second.values()[i] == r.ranked.front().first)
+    if (!r.ranked.empty() && it->second.values()[i] == r.ranked.front().first) {
       r.top_samples = it->second.models()[i].effective_sample_count();
+      r.typicality = Typicality(it->second, static_cast<int>(i), v);
+    }
   r.uncertainty = post.uncertainty;
   CURIO_ASSIGN_OR_RETURN(kde::ObservationGain g, it->second.InformationGain(v));
   r.gain = g.expected_kl;

@@ -27,6 +27,9 @@ Status Thresholds::Validate() const {
   if (!(autonomous_uncertainty >= 0.0 && autonomous_uncertainty <= 1.0))
     return InvalidArgument(fmt::format(
         "Thresholds::autonomous_uncertainty = {:g}; must be in [0, 1]", autonomous_uncertainty));
+  if (!(one_sample_typicality >= 0.0 && one_sample_typicality <= 1.0))
+    return InvalidArgument(fmt::format(
+        "Thresholds::one_sample_typicality = {:g}; must be in [0, 1]", one_sample_typicality));
   if (certain < believe)
     return InvalidArgument(fmt::format(
         "Thresholds::certain = {:g}; must be >= Thresholds::believe = {:g}", certain, believe));
@@ -150,11 +153,14 @@ void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds&
       if (other != "type" && o.features.contains(other))
         settles = settles && SingleValue(profiles, *top, other) != nullptr;
     r.settles = settles && !o.told.contains("type");
-    // A one-sample type model: George's condition but for the sample count, and the object's
-    // colour and shape must be those of every object of that type so far.
+    // A one-sample type model: George's condition but for the sample count, the percept typical
+    // of the type with the spread other types show (the posterior is not calibrated: seed 1, 10
+    // runs, an orange and a coke can not yet named were learned as the only apple seen, both
+    // before any type had a second sample), and the object's colour and shape must be those of
+    // every object of that type so far.
     const double p = r.Top().second;
     if (!(p >= t.Autonomous(c) && r.uncertainty <= t.autonomous_uncertainty &&
-          r.ranked.size() >= 2 && r.top_samples < 2.0))
+          r.ranked.size() >= 2 && r.top_samples < 2.0 && r.typicality >= t.one_sample_typicality))
       continue;
     int checked = 0;
     bool agree = true;

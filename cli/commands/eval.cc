@@ -597,6 +597,7 @@ Status RunLearning(Context& ctx, const LearningOptions& opt) {
                       {"utterances", last.utterances},
                       {"words", last.words},
                       {"accuracy", last.MeanAccuracy()},
+                      {"accuracy_per_concept", last.accuracy},
                       {"agent", stats}});
       curves.push_back(std::move(c));
       if (progress && !progress(static_cast<long>(curves.size()), total, "runs"))

@@ -107,6 +107,31 @@ TEST(agent_Learning, FeatureSpaceRefusesBadSpacesAndShortVectors) {
   EXPECT_NE(learn.message().find("concept shape"), std::string::npos) << learn;
 }
 
+// Typicality of the top value: a chi-square test of the distance from its sample mean under the
+// pooled within-value covariance W (plus a floor of 0.01 per axis), scaled by (1 + 1/n).
+TEST(agent_Learning, TypicalityMeasuresDistanceWithTheSpreadOfTheOtherValues) {
+  KdeModels models;
+  ASSERT_TRUE(models.Learn("type", {0.0, 0.0}, "a").ok());
+  ASSERT_TRUE(models.Learn("type", {10.0, 0.0}, "c").ok());
+  auto r = models.Recognise("type", {10.1, 0.0});
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r->Top().first, "c");
+  EXPECT_EQ(r->typicality, 0.0);  // no value has two samples: no spread known yet
+  ASSERT_TRUE(models.Learn("type", {0.2, 0.0}, "a").ok());
+  ASSERT_TRUE(models.Learn("type", {5.0, 5.0}, "b").ok());
+  ASSERT_TRUE(models.Learn("type", {5.0, 5.2}, "b").ok());
+  // W = diag(0.01, 0.01) + 0.01 I; c has one sample: (1 + 1/1) W = diag(0.04, 0.04).
+  // chi^2 with 2 degrees of freedom: P(D^2 > d^2) = exp(-d^2 / 2).
+  r = models.Recognise("type", {10.1, 0.0});
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(r->Top().first, "c");
+  EXPECT_NEAR(r->typicality, std::exp(-0.25 / 2.0), 1e-9);  // d^2 = 0.01 / 0.04
+  r = models.Recognise("type", {11.0, 0.0});
+  ASSERT_TRUE(r.ok()) << r.error();
+  ASSERT_EQ(r->Top().first, "c");  // still nearest to c, but far outside any value's spread
+  EXPECT_NEAR(r->typicality, std::exp(-25.0 / 2.0), 1e-12);
+}
+
 TEST(agent_Learning, WordCount) {
   EXPECT_EQ(WordCount("No. This is a coke can."), 6);
   EXPECT_EQ(WordCount("Yes."), 1);
@@ -342,6 +367,16 @@ TEST(agent_Learning, OneSampleTypeIsCorroboratedByColourAndShape) {
   Corroborate(o, p, t);
   EXPECT_TRUE(o.recognition.at("type").corroborated);
   EXPECT_TRUE(AutonomousOk(o.recognition.at("type"), "type", t));
+  // A percept far outside the spread other types show (a coke can the tutor has not named yet,
+  // recognised as the only apple seen so far), or while no spread is known: not corroborated.
+  for (double typicality : {0.001, 0.0}) {
+    o.recognition["type"].typicality = typicality;
+    Corroborate(o, p, t);
+    EXPECT_FALSE(o.recognition.at("type").corroborated) << typicality;
+  }
+  o.recognition["type"].typicality = 0.3;
+  Corroborate(o, p, t);
+  EXPECT_TRUE(o.recognition.at("type").corroborated);
   // Without the rival the coke can is the only red compact type known: an apple the tutor has
   // not named yet would look the same to colour and shape, so the robot asks.
   Corroborate(o, LearnedTypeProfiles({Known("s1", "coke can", "red", "compact"),

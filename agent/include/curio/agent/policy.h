@@ -34,6 +34,9 @@ struct Thresholds {
   // concept of the object corroborate a value so that the robot learns it without asking
   // (Corroborate below). Off by default (`eval table5`, `curio run`); `eval learning` turns it on.
   bool corroborate = false;
+  // A one-sample type is corroborated only when the percept is typical of it at this level
+  // (Recognition::typicality, a chi-square test with the spread other types show).
+  double one_sample_typicality = 0.01;
   Status Validate() const;
 
   double Polar(const std::string& concept_name) const;
@@ -70,7 +73,9 @@ TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
 ///    P >= Certain(c)) are the single colour and shape every T so far had (every concept o has
 ///    features for is checked; the ketchup bottle is elongated, the coke can compact: caught)
 ///    and another known type has that colour and shape too (a rival the type model had to tell
-///    T from; without one a pepsi can is taken for the only blue compact type known, the mug).
+///    T from; without one a pepsi can is taken for the only blue compact type known, the mug),
+///    and the percept is typical of T (Recognition::typicality >= one_sample_typicality: its
+///    posterior says nothing about an unnamed type near T, e.g. a coke can taken for the apple).
 /// The type's `settles` is set when its top value (P >= Polar) is not told and every object of
 /// that type so far had one value of each other concept o has features for: the tutor's word
 /// on the type may corroborate them, so motivation asks about the type first.

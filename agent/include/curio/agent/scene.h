@@ -33,6 +33,11 @@ struct Recognition {
   double gain = 0.0;
   double uncertainty = 1.0;  // normalised Gini of the posterior incl. unknown (0 = certain)
   double top_samples = 0.0;  // samples the top value's model was learned from
+  /// How typical the percept is of the top value, judged by the spread the values show within
+  /// themselves: P(a new member lies farther from the top value's mean) (KdeModels: chi-square
+  /// of the pooled within-value covariance; 0 while no value has two samples). 1 when the models
+  /// do not measure it.
+  double typicality = 1.0;
   /// Another concept of the object implies the top value and the robot may learn it alone
   /// (policy.h Corroborate; off unless Thresholds::corroborate).
   bool corroborated = false;
