@@ -68,6 +68,7 @@ Result<Agent> Agent::Create(AgentOptions options,
                             std::unique_ptr<ConceptModels> models,
                             std::unique_ptr<Interpreter> interpreter) {
   options.motivation.autonomous_uncertainty = options.thresholds.autonomous_uncertainty;
+  options.motivation.typicality = options.thresholds.typicality;
   CURIO_RETURN_IF_ERROR(options.Validate());
   if (models == nullptr) return InvalidArgument("Agent::Create: no concept models");
   if (interpreter == nullptr) return InvalidArgument("Agent::Create: no interpreter");

@@ -111,6 +111,9 @@ Status MotivationOptions::Validate() const {
     return InvalidArgument(fmt::format(
         "MotivationOptions::ask_uncertainty = {:g}, autonomous_uncertainty = {:g}; must be in [0, 1]",
         ask_uncertainty, autonomous_uncertainty));
+  if (!(typicality >= 0.0 && typicality <= 1.0))
+    return InvalidArgument(
+        fmt::format("MotivationOptions::typicality = {:g}; must be in [0, 1]", typicality));
   if (!(request_cooldown >= 0.0))
     return InvalidArgument(fmt::format(
         "MotivationOptions::request_cooldown = {:g}; must be >= 0", request_cooldown));
@@ -178,9 +181,11 @@ namespace {
 // George's 'self_verified' rule (executeOperatorIKDEClsfr.m autonomous_update): ask when the
 // normalised uncertainty is above ask_uncertainty *or "unknown" wins*. A new type is recognised
 // as unknown with P = 0.99, a low uncertainty: without the second condition it fell in the
-// no-question band and was never named (seed 1, 10 runs: 5 such objects).
+// no-question band and was never named (seed 1, 10 runs: 5 such objects). A novel percept
+// (policy.h Novel: far outside its top value's spread) is asked about for the same reason.
 bool QuestionWorthy(const Recognition& r, const MotivationOptions& o) {
-  return r.uncertainty > o.ask_uncertainty || r.ranked.empty() || r.unknown > r.Top().second;
+  return r.uncertainty > o.ask_uncertainty || r.ranked.empty() || r.unknown > r.Top().second ||
+         Novel(r, o.typicality);
 }
 }  // namespace
 

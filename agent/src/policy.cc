@@ -27,9 +27,9 @@ Status Thresholds::Validate() const {
   if (!(autonomous_uncertainty >= 0.0 && autonomous_uncertainty <= 1.0))
     return InvalidArgument(fmt::format(
         "Thresholds::autonomous_uncertainty = {:g}; must be in [0, 1]", autonomous_uncertainty));
-  if (!(one_sample_typicality >= 0.0 && one_sample_typicality <= 1.0))
+  if (!(typicality >= 0.0 && typicality <= 1.0))
     return InvalidArgument(fmt::format(
-        "Thresholds::one_sample_typicality = {:g}; must be in [0, 1]", one_sample_typicality));
+        "Thresholds::typicality = {:g}; must be in [0, 1]", typicality));
   if (certain < believe)
     return InvalidArgument(fmt::format(
         "Thresholds::certain = {:g}; must be >= Thresholds::believe = {:g}", certain, believe));
@@ -67,11 +67,15 @@ Certainty AnswerCertainty(const Thresholds& t, const std::string& concept_name, 
   return Certainty::kUnknown;
 }
 
+bool Novel(const Recognition& r, double typicality) {
+  return !r.ranked.empty() && r.typicality < typicality;
+}
+
 bool AutonomousOk(const Recognition& r, const std::string& c, const Thresholds& t) {
   if (r.corroborated) return true;
   const double p = r.Top().second;
   return p >= t.Autonomous(c) && r.uncertainty <= t.autonomous_uncertainty &&
-         r.ranked.size() >= 2 && r.top_samples >= 2.0;
+         r.ranked.size() >= 2 && r.top_samples >= 2.0 && !Novel(r, t.typicality);
 }
 
 namespace {
@@ -83,11 +87,16 @@ const std::string* LabelOf(const ObjectState& o, const std::string& c) {
   return label == o.labels.end() ? nullptr : &label->second;
 }
 
-// The top value of o's recognition of c when it is at least `p_min`, above "unknown" and not
-// denied by the tutor; nullptr otherwise.
-const std::string* RecognisedTop(const ObjectState& o, const std::string& c, double p_min) {
+// The top value of o's recognition of c when it is at least `p_min`, above "unknown", not denied
+// by the tutor and the percept not Novel; nullptr otherwise.
+const std::string* RecognisedTop(const ObjectState& o,
+                                 const std::string& c,
+                                 double p_min,
+                                 const Thresholds& t) {
   auto rec = o.recognition.find(c);
-  if (rec == o.recognition.end() || rec->second.ranked.empty()) return nullptr;
+  if (rec == o.recognition.end() || rec->second.ranked.empty() ||
+      Novel(rec->second, t.typicality))
+    return nullptr;
   const auto& [v, p] = rec->second.ranked.front();
   if (p < p_min || rec->second.unknown > p) return nullptr;
   auto rej = o.rejected.find(c);
@@ -121,7 +130,7 @@ TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
       const std::string* v = LabelOf(o, c);
       // A value the robot did not learn from o (George learns nothing in the band between
       // "certain enough" and "worth a question") is what it believes with certainty.
-      if (v == nullptr) v = RecognisedTop(o, c, t.Certain(c));
+      if (v == nullptr) v = RecognisedTop(o, c, t.Certain(c), t);
       if (v != nullptr) ++out[*type][c][*v];
     }
   }
@@ -138,10 +147,10 @@ void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds&
   if (auto told = o.told.find("type"); told != o.told.end()) {
     type = &told->second;
   } else if (trec != o.recognition.end() && AutonomousOk(trec->second, "type", t)) {
-    type = RecognisedTop(o, "type", t.Polar("type"));
+    type = RecognisedTop(o, "type", t.Polar("type"), t);
   }
   for (auto& [c, r] : o.recognition) {
-    const std::string* top = RecognisedTop(o, c, t.Polar(c));
+    const std::string* top = RecognisedTop(o, c, t.Polar(c), t);
     if (top == nullptr) continue;
     if (c != "type") {
       const std::string* implied = type == nullptr ? nullptr : SingleValue(profiles, *type, c);
@@ -154,13 +163,13 @@ void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds&
         settles = settles && SingleValue(profiles, *top, other) != nullptr;
     r.settles = settles && !o.told.contains("type");
     // A one-sample type model: George's condition but for the sample count, the percept typical
-    // of the type with the spread other types show (the posterior is not calibrated: seed 1, 10
-    // runs, an orange and a coke can not yet named were learned as the only apple seen, both
-    // before any type had a second sample), and the object's colour and shape must be those of
-    // every object of that type so far.
+    // of the type with the spread other types show (checked above; the posterior is not
+    // calibrated: seed 1, 10 runs, an orange and a coke can not yet named were learned as the
+    // only apple seen, both before any type had a second sample), and the object's colour and
+    // shape must be those of every object of that type so far.
     const double p = r.Top().second;
     if (!(p >= t.Autonomous(c) && r.uncertainty <= t.autonomous_uncertainty &&
-          r.ranked.size() >= 2 && r.top_samples < 2.0 && r.typicality >= t.one_sample_typicality))
+          r.ranked.size() >= 2 && r.top_samples < 2.0))
       continue;
     int checked = 0;
     bool agree = true;
@@ -169,7 +178,7 @@ void Corroborate(ObjectState& o, const TypeProfiles& profiles, const Thresholds&
       const std::string* expected = SingleValue(profiles, *top, other);  // null: none or several
       auto told = o.told.find(other);
       const std::string* seen = told != o.told.end() ? &told->second
-                                                     : RecognisedTop(o, other, t.Certain(other));
+                                                     : RecognisedTop(o, other, t.Certain(other), t);
       ++checked;
       agree = agree && expected != nullptr && seen != nullptr && *seen == *expected;
     }

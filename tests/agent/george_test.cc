@@ -392,8 +392,8 @@ TEST(agent_Policy, ValidateNamesTheField) {
   t.polar = 0.0;
   EXPECT_EQ(t.Validate().message(), "Thresholds::polar = 0; must be in (0, 1]");
   t = Thresholds{};
-  t.one_sample_typicality = 1.5;
-  EXPECT_EQ(t.Validate().message(), "Thresholds::one_sample_typicality = 1.5; must be in [0, 1]");
+  t.typicality = 1.5;
+  EXPECT_EQ(t.Validate().message(), "Thresholds::typicality = 1.5; must be in [0, 1]");
 }
 
 TEST(agent_Policy, UniqueDescriptionNeedsBeliefAndUniqueness) {

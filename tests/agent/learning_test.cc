@@ -284,6 +284,13 @@ TEST(agent_Learning, AutonomousOkIsGeorgesConditionOrCorroboration) {
   EXPECT_FALSE(AutonomousOk(one, "colour", t));
   Recognition vague = Rec({{"red", 0.99}, {"orange", 0.01}}, 0.05, 3.0);
   EXPECT_FALSE(AutonomousOk(vague, "colour", t));  // above George's 0.01
+  // Far outside the spread the colours show (an orange object while "orange" is unnamed).
+  Recognition novel = Rec({{"red", 0.97}, {"yellow", 0.03}}, 0.005, 3.0);
+  EXPECT_TRUE(AutonomousOk(novel, "colour", t));
+  novel.typicality = 1e-6;
+  EXPECT_TRUE(Novel(novel, t.typicality));
+  EXPECT_FALSE(AutonomousOk(novel, "colour", t));
+  EXPECT_FALSE(Novel(Recognition{}, t.typicality));  // nothing recognised: "unknown", not novel
 }
 
 TEST(agent_Learning, ProfilesCountWhatEachTypeWasLabelledWith) {
@@ -304,6 +311,9 @@ TEST(agent_Learning, ProfilesCountWhatEachTypeWasLabelledWith) {
   EXPECT_FALSE(p.at("orange").contains("shape"));  // 0.7 < Certain 0.75: not believed
   const TypeProfiles without = LearnedTypeProfiles(objects, t, "s1");
   EXPECT_EQ(without.at("coke can").at("colour").at("red"), 1);
+  // A novel percept is not believed, however high its P.
+  objects.back().recognition["colour"].typicality = 1e-6;
+  EXPECT_FALSE(LearnedTypeProfiles(objects, t).contains("orange"));
 }
 
 TEST(agent_Learning, ColourIsCorroboratedByATypeTheTutorNamed) {
@@ -331,6 +341,12 @@ TEST(agent_Learning, ColourIsCorroboratedByATypeTheTutorNamed) {
   EXPECT_FALSE(o.recognition.at("colour").corroborated);
   o.rejected.clear();
   o.told["type"] = "apple";
+  Corroborate(o, p, t);
+  EXPECT_FALSE(o.recognition.at("colour").corroborated);
+  // A novel colour percept: the type's profile does not make it red (the first orange, taken
+  // for red, would make every later orange red).
+  o.told["type"] = "coke can";
+  o.recognition["colour"].typicality = 1e-6;
   Corroborate(o, p, t);
   EXPECT_FALSE(o.recognition.at("colour").corroborated);
 }
@@ -369,7 +385,7 @@ TEST(agent_Learning, OneSampleTypeIsCorroboratedByColourAndShape) {
   EXPECT_TRUE(AutonomousOk(o.recognition.at("type"), "type", t));
   // A percept far outside the spread other types show (a coke can the tutor has not named yet,
   // recognised as the only apple seen so far), or while no spread is known: not corroborated.
-  for (double typicality : {0.001, 0.0}) {
+  for (double typicality : {1e-6, 0.0}) {
     o.recognition["type"].typicality = typicality;
     Corroborate(o, p, t);
     EXPECT_FALSE(o.recognition.at("type").corroborated) << typicality;

@@ -109,6 +109,9 @@ TEST(agent_Motivation, NoQuestionBandSkipsFairlyCertainValuesButNotUnknownOnes) 
   // Without a band (ask_uncertainty 0, eval table5) every open concept raises a motive.
   obj.recognition["colour"].uncertainty = 0.06;
   EXPECT_EQ(GenerateLearningMotives(b, {}).size(), 3U);
+  // A novel percept (far outside red's spread) is asked about in the band too.
+  obj.recognition["colour"].typicality = 1e-6;
+  EXPECT_EQ(GenerateLearningMotives(b, o).size(), 3U);
 }
 
 TEST(agent_Motivation, HigherDriveSuppressesLower) {

@@ -101,6 +101,7 @@ struct MotivationOptions {
   /// `eval table5`) raises one for every concept of every analysed object.
   double ask_uncertainty = 0.0;
   double autonomous_uncertainty = 0.01;  // Agent::Create sets it from Thresholds
+  double typicality = 1e-5;  // below it a percept is novel (policy.h Novel); from Thresholds
   int max_tries = 3;                // failures before a motive becomes impossible
   double interaction_gain = 100.0;  // George's goal weight for tutor-initiative motives
   /// Asking to be shown the gaps of view-based type models (World::type_models): a motive is

@@ -34,9 +34,12 @@ struct Thresholds {
   // concept of the object corroborate a value so that the robot learns it without asking
   // (Corroborate below). Off by default (`eval table5`, `curio run`); `eval learning` turns it on.
   bool corroborate = false;
-  // A one-sample type is corroborated only when the percept is typical of it at this level
-  // (Recognition::typicality, a chi-square test with the spread other types show).
-  double one_sample_typicality = 0.01;
+  // Novelty: a percept less typical of its top value than this (Recognition::typicality, a
+  // chi-square test with the spread the values show within themselves) is never learned alone
+  // and is asked about even in George's no-question band (curio's own; George had only the
+  // "unknown" model, whose prior mass 1/(N+1) fades as the robot learns: in one run the colour
+  // orange was never asked for, and orange objects were learned as red).
+  double typicality = 1e-5;
   Status Validate() const;
 
   double Polar(const std::string& concept_name) const;
@@ -47,15 +50,19 @@ struct Thresholds {
 
 /// George's condition for learning a value alone (the planning fact autonomous-ok): the top value
 /// has P >= Autonomous(c) and the normalised uncertainty is <= autonomous_uncertainty, the model
-/// knows at least two values (a one-value model's posterior cannot discriminate) and the top
+/// knows at least two values (a one-value model's posterior cannot discriminate), the top
 /// value's model was learned from at least two samples (a one-sample kernel width is a prior
-/// guess, not calibrated); or the value is corroborated (Recognition::corroborated).
+/// guess, not calibrated) and the percept is typical of it (not Novel); or the value is
+/// corroborated (Recognition::corroborated).
 bool AutonomousOk(const Recognition& r, const std::string& concept_name, const Thresholds& t);
+
+/// The percept is less typical of the recognised top value than Thresholds::typicality.
+bool Novel(const Recognition& r, double typicality);
 
 /// What the robot has learned about each object type: type -> concept -> value -> number of
 /// objects of that type labelled with the value (the tutor's word for the object, else the
-/// value its models learned from it, else its recognised top value with P >= Certain(c)), over
-/// every object but the one with id `except` (an object never corroborates itself).
+/// value its models learned from it, else its recognised top value with P >= Certain(c) when not
+/// Novel), over every object but the one with id `except` (an object never corroborates itself).
 using TypeProfiles = std::map<std::string, std::map<std::string, std::map<std::string, int>>>;
 TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
                                  const Thresholds& t,
@@ -73,9 +80,9 @@ TypeProfiles LearnedTypeProfiles(const std::vector<ObjectState>& objects,
 ///    P >= Certain(c)) are the single colour and shape every T so far had (every concept o has
 ///    features for is checked; the ketchup bottle is elongated, the coke can compact: caught)
 ///    and another known type has that colour and shape too (a rival the type model had to tell
-///    T from; without one a pepsi can is taken for the only blue compact type known, the mug),
-///    and the percept is typical of T (Recognition::typicality >= one_sample_typicality: its
-///    posterior says nothing about an unnamed type near T, e.g. a coke can taken for the apple).
+///    T from; without one a pepsi can is taken for the only blue compact type known, the mug);
+///    no Novel top value is ever corroborated, of any concept (a one-sample posterior says
+///    nothing about an unnamed type near T, e.g. a coke can taken for the apple).
 /// The type's `settles` is set when its top value (P >= Polar) is not told and every object of
 /// that type so far had one value of each other concept o has features for: the tutor's word
 /// on the type may corroborate them, so motivation asks about the type first.
