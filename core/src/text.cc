@@ -69,17 +69,21 @@ std::string Printable(std::string_view s, std::size_t max_chars) {
   // Bytes of text that is not UTF-8 are escaped too, so that a message can always be shown (and
   // kept in a --json document) as it is.
   const bool utf8 = json::IsUtf8(s);
-  for (char c : s) {
-    if (out.size() >= max_chars) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto u = static_cast<unsigned char>(s[i]);
+    // A UTF-8 character is kept whole (its length from the lead byte): a cut inside it would
+    // leave invalid UTF-8 in the message.
+    const std::size_t len = !utf8 ? 1 : u >= 0xf0 ? 4 : u >= 0xe0 ? 3 : u >= 0xc0 ? 2 : 1;
+    if (out.size() >= max_chars || (len > 1 && out.size() + len > max_chars)) {
       out += "...";
       break;
     }
-    auto u = static_cast<unsigned char>(c);
     if (u < 0x20 || u == 0x7f || (!utf8 && u >= 0x80)) {
       out += fmt::format("\\x{:02x}", u);
     } else {
-      out += c;
+      out += s.substr(i, len);
     }
+    i += len;
   }
   return out;
 }

@@ -33,6 +33,12 @@ TEST(Text, PrintableEscapesAndCuts) {
                       "b"),
             "a\\x01b");
   EXPECT_EQ(Printable(std::string(50, 'x'), 10), std::string(10, 'x') + "...");
+  // A UTF-8 character is never cut: "é" is 2 bytes, "€" 3.
+  EXPECT_EQ(Printable("ab\xc3\xa9", 3), "ab...");
+  EXPECT_EQ(Printable("ab\xc3\xa9", 4), "ab\xc3\xa9");
+  EXPECT_EQ(Printable("a\xe2\x82\xac\xe2\x82\xac", 6), "a\xe2\x82\xac...");
+  // Not UTF-8 at all: every high byte is escaped, one at a time.
+  EXPECT_EQ(Printable("a\xc3", 40), "a\\xc3");
   EXPECT_EQ(ToLower("AbC"), "abc");
 }
 

@@ -18,7 +18,9 @@ std::string ToLower(std::string_view s);
 /// Strict number parsing of the whole (trimmed) string: no trailing garbage, finite values only.
 std::optional<double> ParseDouble(std::string_view s);
 std::optional<long long> ParseInt(std::string_view s);
-/// Replaces control characters and cuts to `max_chars`, for quoting input in messages.
+/// For quoting input in messages: control characters (and every byte >= 0x80 when `s` is not
+/// valid UTF-8) become \xNN; cut to about `max_chars` bytes with "..." appended, never inside a
+/// UTF-8 character, so the result is always valid UTF-8.
 std::string Printable(std::string_view s, std::size_t max_chars = 40);
 
 }  // namespace curio::text
