@@ -49,8 +49,10 @@ double Typicality(const kde::ConceptLearner& l, int top, const Eigen::VectorXd& 
   const double n = std::max(1.0, m.effective_sample_count());
   const Eigen::VectorXd diff = x - m.SampleMoments().mean;
   const Eigen::LLT<Eigen::MatrixXd> llt((1.0 + 1.0 / n) * w);
-  if (llt.info() != Eigen::Success) return 1.0;
+  if (llt.info() != Eigen::Success) return 0.0;  // spread not finite: nothing shows x typical
   const double d2 = llt.matrixL().solve(diff).squaredNorm();
+  // Finite features far enough apart overflow d^2; boost's chi-square throws on infinity.
+  if (!std::isfinite(d2)) return 0.0;
   return boost::math::cdf(
       boost::math::complement(boost::math::chi_squared(static_cast<double>(d)), d2));
 }

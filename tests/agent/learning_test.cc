@@ -130,6 +130,10 @@ TEST(agent_Learning, TypicalityMeasuresDistanceWithTheSpreadOfTheOtherValues) {
   ASSERT_TRUE(r.ok()) << r.error();
   ASSERT_EQ(r->Top().first, "c");  // still nearest to c, but far outside any value's spread
   EXPECT_NEAR(r->typicality, std::exp(-25.0 / 2.0), 1e-12);
+  // So far away that the squared distance overflows: not typical, and no exception.
+  r = models.Recognise("type", {1e200, 0.0});
+  ASSERT_TRUE(r.ok()) << r.error();
+  EXPECT_EQ(r->typicality, 0.0);
 }
 
 TEST(agent_Learning, WordCount) {
